@@ -1,0 +1,37 @@
+cmake_minimum_required(VERSION 3.20)
+project(lsvdag VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(LSVDAG_BUILD_IO "Build lsvdag::io (mesh loading via Draco)" ON)
+option(LSVDAG_BUILD_APPS "Build the command-line apps" ON)
+option(LSVDAG_BUILD_TESTS "Build the test suite" ON)
+option(LSVDAG_WERROR "Treat warnings as errors" OFF)
+option(LSVDAG_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+
+include(GNUInstallDirs)
+
+if(LSVDAG_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+# Warnings apply to our own targets only.
+add_library(lsvdag_warnings INTERFACE)
+target_compile_options(lsvdag_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow -Wconversion
+                                                 -Wno-sign-conversion)
+if(LSVDAG_WERROR)
+  target_compile_options(lsvdag_warnings INTERFACE -Werror)
+endif()
+
+find_package(Threads REQUIRED)
+find_package(zstd REQUIRED)
+
+add_subdirectory(lib)
+

@@ -1,0 +1,35 @@
+# lsvdag::lsvdag — the core library: no OpenVDB, no Draco.
+add_library(lsvdag)
+add_library(lsvdag::lsvdag ALIAS lsvdag)
+set_target_properties(lsvdag PROPERTIES OUTPUT_NAME lsvdag EXPORT_NAME lsvdag)
+target_include_directories(lsvdag PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+                                         $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_include_directories(lsvdag PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
+target_compile_features(lsvdag PUBLIC cxx_std_17)
+target_link_libraries(lsvdag PRIVATE $<BUILD_INTERFACE:lsvdag_warnings> zstd::libzstd_shared
+                      PUBLIC Threads::Threads)
+target_compile_definitions(lsvdag PRIVATE LSVDAG_VERSION_STRING="${PROJECT_VERSION}")
+
+# Each module lists its own sources.
+add_subdirectory(src/core)
+add_subdirectory(src/dag)
+add_subdirectory(src/build)
+
+
+# Installation and the config package (find_package(lsvdag)).
+include(CMakePackageConfigHelpers)
+set(lsvdag_targets lsvdag)
+install(TARGETS ${lsvdag_targets} EXPORT lsvdagTargets
+        ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
+        LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
+        RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(DIRECTORY include/lsvdag DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(EXPORT lsvdagTargets NAMESPACE lsvdag:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/lsvdag)
+configure_package_config_file(${PROJECT_SOURCE_DIR}/cmake/lsvdagConfig.cmake.in
+                              ${CMAKE_CURRENT_BINARY_DIR}/lsvdagConfig.cmake
+                              INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/lsvdag)
+write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/lsvdagConfigVersion.cmake
+                                 COMPATIBILITY SameMinorVersion)
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/lsvdagConfig.cmake
+              ${CMAKE_CURRENT_BINARY_DIR}/lsvdagConfigVersion.cmake
+        DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/lsvdag)

@@ -1,0 +1,67 @@
+// Chunked DAG construction (DESIGN.md §2): a VoxelSource hands out cubes of
+// 2^C voxels ("chunks") in Morton order; each chunk becomes a small local
+// DAG with its own deduplication; per-height level tables merge the chunks
+// into one canonical Dag; the levels above C are built last.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <memory>
+#include <vector>
+
+#include "lsvdag/dag.h"
+#include "lsvdag/progress.h"
+#include "lsvdag/status.h"
+
+namespace lsvdag {
+
+/// One non-empty 4x4x4 brick of a chunk: `brick` is the brick's Morton index
+/// inside the chunk (0 .. 8^(C-2)-1), `bits` the leaf word (DESIGN.md §1).
+struct LeafEntry {
+  uint64_t brick;
+  uint64_t bits;
+};
+
+/// Produces the voxels of one chunk at a time. A worker is used by one thread;
+/// different workers of one source run concurrently.
+class ChunkWorker {
+ public:
+  virtual ~ChunkWorker() = default;
+  /// Replaces `out` with the chunk's non-empty bricks, sorted by `brick`,
+  /// without duplicates. `chunk` is one of the codes prepare() returned.
+  virtual Status leaves(uint64_t chunk, std::vector<LeafEntry>& out) = 0;
+};
+
+/// A scene to build: its size, its place in the world and its voxels.
+class VoxelSource {
+ public:
+  virtual ~VoxelSource() = default;
+  /// Levels L of the scene: a cube of 2^L voxels per side.
+  virtual int levels() const = 0;
+  virtual GridTransform transform() const = 0;
+  /// Called once before any worker runs, with the chunk size in levels
+  /// C (3 <= C <= L). Returns the Morton codes, ascending, of every chunk
+  /// that may hold voxels; all other chunks are empty.
+  virtual Result<std::vector<uint64_t>> prepare(int chunkLevels) = 0;
+  virtual std::unique_ptr<ChunkWorker> makeWorker() const = 0;
+};
+
+struct BuildOptions {
+  /// Chunk size C in levels; 0 picks min(L, 9). Must be in [3, L] otherwise.
+  int chunkLevels = 0;
+  /// Worker threads; 0 uses the hardware concurrency. Output is identical for any value.
+  int threads = 0;
+  ProgressCallback progress;
+};
+
+/// Builds the canonical lossless Dag of a source. Fails with the source's own
+/// error, kInvalidArgument for bad options, kInvalidInput for an empty scene,
+/// kOutOfRange if a height exceeds 2^32 nodes, or kCancelled.
+Result<Dag> buildDag(VoxelSource& source, const BuildOptions& options = {});
+
+/// A source over an explicit list of voxel coordinates (duplicates allowed).
+/// Fails if a coordinate lies outside the 2^levels cube.
+Result<std::unique_ptr<VoxelSource>> makeVoxelListSource(
+    int levels, std::vector<std::array<uint32_t, 3>> voxels, GridTransform transform = {});
+
+}  // namespace lsvdag

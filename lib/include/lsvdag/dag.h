@@ -1,0 +1,95 @@
+// The Dag: a sparse voxel DAG in memory, one node array per height.
+//
+//   height L (root) ─► height L-1 ─► ... ─► height 3 ─► height 2 (leaves)
+//
+// A leaf (height 2) is a 4x4x4 brick stored as one uint64_t: bit 8*i + j is
+// voxel octant j inside 2x2x2 block i (both octants x | y<<1 | z<<2).
+// An interior node (height >= 3) is an 8-bit child mask plus one child id per
+// set bit, in octant order; ids index the node array one height below.
+// Ids are dense per height. See DESIGN.md §1 and §3 and format-spec/.
+#pragma once
+
+#include <cstdint>
+#include <functional>
+#include <vector>
+
+#include "lsvdag/status.h"
+
+namespace lsvdag {
+
+constexpr int kMinLevels = 3;
+constexpr int kMaxLevels = 20;
+constexpr int kLeafHeight = 2;
+
+/// Where the voxel grid sits in the world: voxel (i,j,k) covers
+/// [origin + i*voxelSize, origin + (i+1)*voxelSize) along each axis.
+struct GridTransform {
+  double origin[3] = {0.0, 0.0, 0.0};
+  double voxelSize = 1.0;
+};
+
+/// All nodes of one interior height. Node i has mask masks[i] and children
+/// children[firstChild[i] .. firstChild[i+1]), one per set mask bit in
+/// increasing octant order. firstChild has nodeCount()+1 entries.
+struct InteriorLevel {
+  std::vector<uint8_t> masks;
+  std::vector<uint32_t> firstChild{0};
+  std::vector<uint32_t> children;
+
+  uint32_t nodeCount() const { return static_cast<uint32_t>(masks.size()); }
+  /// Appends a node; `kids` must hold popcount(mask) ids in octant order.
+  void append(uint8_t mask, const uint32_t* kids);
+  /// Child id of node `node` at octant `octant`, or UINT32_MAX if absent.
+  uint32_t child(uint32_t node, int octant) const;
+};
+
+/// A sparse voxel DAG over a cube of 2^levels voxels per side.
+///
+/// Invariants of a well-formed Dag (checkStructure() verifies them): levels in
+/// [kMinLevels, kMaxLevels]; exactly one root at height `levels` unless the
+/// Dag is empty (no nodes at all); masks and leaf words non-zero; every child
+/// id in range. A Dag from the builder or from reduce() is also canonical:
+/// no two nodes of one height are equal and nodes are numbered in first-visit
+/// order of a depth-first walk from the root with children in octant order.
+struct Dag {
+  int levels = 0;
+  GridTransform transform;
+  std::vector<uint64_t> leaves;         // height 2
+  std::vector<InteriorLevel> interior;  // interior[h - 3] holds height h
+
+  bool empty() const { return leaves.empty(); }
+  uint32_t nodeCount(int height) const;  // 0 for heights outside [2, levels]
+  uint64_t totalNodes() const;
+  InteriorLevel& level(int height) { return interior[height - 3]; }
+  const InteriorLevel& level(int height) const { return interior[height - 3]; }
+};
+
+/// Structural checks (see Dag). Returns kInvalidInput naming the first problem.
+Status checkStructure(const Dag& dag);
+
+/// Number of set voxels, computed per node without expanding the scene.
+uint64_t voxelCount(const Dag& dag);
+
+/// Whether voxel (x,y,z) is set; coordinates outside the cube are not set.
+bool contains(const Dag& dag, uint32_t x, uint32_t y, uint32_t z);
+
+/// Calls `visit(x,y,z)` for every set voxel, in Morton order. Expands the
+/// whole scene: use only where that is affordable.
+void forEachVoxel(const Dag& dag, const std::function<void(uint32_t, uint32_t, uint32_t)>& visit);
+
+/// Lossless reduction: merges identical subtrees, drops unreachable nodes and
+/// renumbers into canonical form. Idempotent; the voxel set is unchanged.
+Dag reduce(const Dag& dag);
+
+/// Whether `dag` is already canonical (reduced and in first-visit order).
+bool isCanonical(const Dag& dag);
+
+/// Sizes of a Dag in the two accountings of DESIGN.md §6.
+struct DagSizes {
+  uint64_t svdagWords = 0;  // the svdag layout: header + one word per child; 2 words per leaf
+  uint64_t paperBytes = 0;  // the paper tool's accounting (one height lower)
+  uint64_t svdagBytes() const { return svdagWords * 4; }
+};
+DagSizes dagSizes(const Dag& dag);
+
+}  // namespace lsvdag

@@ -1,0 +1,164 @@
+#include "lsvdag/build.h"
+
+#include <algorithm>
+#include <atomic>
+#include <condition_variable>
+#include <mutex>
+#include <string>
+#include <thread>
+
+#include "build/chunk_builder.h"
+#include "build/level_tables.h"
+
+namespace lsvdag {
+namespace {
+
+using detail::ChunkBuilder;
+
+// What a worker hands to the merging thread for one chunk.
+struct ChunkResult {
+  bool ready = false;
+  Status status;
+  Dag dag;
+};
+
+Status checkBricks(const std::vector<LeafEntry>& bricks, uint64_t limit, uint64_t chunk) {
+  for (size_t i = 0; i < bricks.size(); ++i) {
+    if (bricks[i].bits == 0 || bricks[i].brick >= limit ||
+        (i > 0 && bricks[i].brick <= bricks[i - 1].brick)) {
+      return internalError("voxel source returned unsorted or empty bricks for chunk " +
+                           std::to_string(chunk));
+    }
+  }
+  return Status::ok();
+}
+
+}  // namespace
+
+Result<Dag> buildDag(VoxelSource& source, const BuildOptions& options) {
+  const int L = source.levels();
+  if (L < kMinLevels || L > kMaxLevels) {
+    return invalidArgument("levels " + std::to_string(L) + " outside [" +
+                           std::to_string(kMinLevels) + ", " + std::to_string(kMaxLevels) + "]");
+  }
+  const int C = options.chunkLevels == 0 ? std::min(L, 9) : options.chunkLevels;
+  if (C < 3 || C > L) {
+    return invalidArgument("chunk levels " + std::to_string(C) + " outside [3, " +
+                           std::to_string(L) + "]");
+  }
+  int threads = options.threads > 0
+                    ? options.threads
+                    : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  LSVDAG_ASSIGN_OR_RETURN(std::vector<uint64_t> chunks, source.prepare(C));
+  const uint64_t chunkLimit = 1ULL << (3 * (L - C));
+  for (size_t i = 0; i < chunks.size(); ++i) {
+    if (chunks[i] >= chunkLimit || (i > 0 && chunks[i] <= chunks[i - 1])) {
+      return internalError("voxel source listed chunks out of order or out of range");
+    }
+  }
+  const uint64_t brickLimit = 1ULL << (3 * (C - 2));
+  threads = static_cast<int>(
+      std::min<size_t>(static_cast<size_t>(threads), std::max<size_t>(chunks.size(), 1)));
+
+  std::unique_ptr<detail::LevelTables> tables = detail::makeInMemoryLevelTables(L, C);
+  std::vector<uint64_t> nonEmptyChunks;
+  nonEmptyChunks.reserve(chunks.size());
+  const uint64_t total = chunks.size();
+  auto report = [&](uint64_t done) -> Status {
+    if (options.progress && !options.progress(Progress{"voxelize", done, total})) {
+      return cancelled("cancelled during voxelization");
+    }
+    return Status::ok();
+  };
+
+  if (threads <= 1) {
+    std::unique_ptr<ChunkWorker> worker = source.makeWorker();
+    ChunkBuilder builder(C);
+    std::vector<LeafEntry> bricks;
+    for (size_t i = 0; i < chunks.size(); ++i) {
+      LSVDAG_RETURN_IF_ERROR(worker->leaves(chunks[i], bricks));
+      LSVDAG_RETURN_IF_ERROR(checkBricks(bricks, brickLimit, chunks[i]));
+      if (!bricks.empty()) {
+        LSVDAG_RETURN_IF_ERROR(tables->addChunk(builder.build(bricks)));
+        nonEmptyChunks.push_back(chunks[i]);
+      }
+      LSVDAG_RETURN_IF_ERROR(report(i + 1));
+    }
+  } else {
+    // Workers build chunks ahead of the merge, at most `window` chunks ahead;
+    // this thread merges them strictly in Morton order.
+    const size_t window = static_cast<size_t>(threads) * 2;
+    std::vector<ChunkResult> slots(window);
+    std::mutex mu;
+    std::condition_variable cv;
+    size_t merged = 0;
+    std::atomic<size_t> nextChunk{0};
+    std::atomic<bool> stop{false};
+    auto work = [&]() {
+      std::unique_ptr<ChunkWorker> worker = source.makeWorker();
+      ChunkBuilder builder(C);
+      std::vector<LeafEntry> bricks;
+      while (!stop.load()) {
+        const size_t i = nextChunk.fetch_add(1);
+        if (i >= chunks.size()) return;
+        {
+          std::unique_lock<std::mutex> lock(mu);
+          cv.wait(lock, [&] { return stop.load() || i < merged + window; });
+          if (stop.load()) return;
+        }
+        ChunkResult r;
+        r.status = worker->leaves(chunks[i], bricks);
+        if (r.status.isOk()) r.status = checkBricks(bricks, brickLimit, chunks[i]);
+        if (r.status.isOk() && !bricks.empty()) r.dag = builder.build(bricks);
+        r.ready = true;
+        {
+          std::lock_guard<std::mutex> lock(mu);
+          slots[i % window] = std::move(r);
+        }
+        cv.notify_all();
+      }
+    };
+    std::vector<std::thread> pool;
+    for (int t = 0; t < threads; ++t) pool.emplace_back(work);
+    Status failure;
+    for (size_t i = 0; i < chunks.size() && failure.isOk(); ++i) {
+      ChunkResult r;
+      {
+        std::unique_lock<std::mutex> lock(mu);
+        cv.wait(lock, [&] { return slots[i % window].ready; });
+        r = std::move(slots[i % window]);
+        slots[i % window] = ChunkResult{};
+      }
+      if (!r.status.isOk()) {
+        failure = r.status;
+      } else if (!r.dag.empty()) {
+        failure = tables->addChunk(r.dag);
+        nonEmptyChunks.push_back(chunks[i]);
+      }
+      if (failure.isOk()) failure = report(i + 1);
+      {
+        std::lock_guard<std::mutex> lock(mu);
+        merged = i + 1;
+      }
+      cv.notify_all();
+    }
+    if (!failure.isOk()) stop.store(true);
+    cv.notify_all();
+    for (std::thread& t : pool) t.join();
+    LSVDAG_RETURN_IF_ERROR(failure);
+  }
+
+  if (nonEmptyChunks.empty()) return invalidInput("the scene is empty: no voxel is set");
+  LSVDAG_ASSIGN_OR_RETURN(detail::MergedLevels merged, tables->finish());
+  std::vector<detail::KeyedId> top;
+  top.reserve(nonEmptyChunks.size());
+  for (size_t i = 0; i < nonEmptyChunks.size(); ++i)
+    top.push_back({nonEmptyChunks[i], merged.chunkRoots[i]});
+  detail::buildUpward(top, C + 1, L, merged.dag);
+  Dag dag = std::move(merged.dag.dag());
+  dag.levels = L;
+  dag.transform = source.transform();
+  return dag;
+}
+
+}  // namespace lsvdag

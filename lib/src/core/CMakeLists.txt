@@ -1,0 +1,1 @@
+target_sources(lsvdag PRIVATE status.cpp version.cpp)

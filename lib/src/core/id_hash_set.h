@@ -1,0 +1,92 @@
+// An open-addressing hash set of node ids whose keys live elsewhere (in a
+// level's node arrays). It stores 4 bytes per slot plus the hash, so
+// deduplicating N nodes costs about 16 bytes per node.
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include "core/bits.h"
+
+namespace lsvdag::detail {
+
+class IdHashSet {
+ public:
+  static constexpr uint32_t kEmpty = UINT32_MAX;
+
+  explicit IdHashSet(size_t expected = 16) { rehash(capacityFor(expected)); }
+
+  size_t size() const { return size_; }
+
+  /// Finds an id whose key equals the probe (eq(id) == true) among ids with
+  /// hash `h`; if none, inserts `newId` and returns it.
+  template <typename Eq>
+  uint32_t findOrInsert(uint64_t h, uint32_t newId, Eq&& eq) {
+    if ((size_ + 1) * 4 > slots_.size() * 3) grow();
+    size_t i = static_cast<size_t>(h) & mask_;
+    while (true) {
+      const Slot& s = slots_[i];
+      if (s.id == kEmpty) break;
+      if (s.hash == h && eq(s.id)) return s.id;
+      i = (i + 1) & mask_;
+    }
+    slots_[i] = Slot{h, newId};
+    ++size_;
+    return newId;
+  }
+
+  /// Returns the id equal to the probe, or kEmpty.
+  template <typename Eq>
+  uint32_t find(uint64_t h, Eq&& eq) const {
+    size_t i = static_cast<size_t>(h) & mask_;
+    while (true) {
+      const Slot& s = slots_[i];
+      if (s.id == kEmpty) return kEmpty;
+      if (s.hash == h && eq(s.id)) return s.id;
+      i = (i + 1) & mask_;
+    }
+  }
+
+  void clear() {
+    for (Slot& s : slots_) s.id = kEmpty;
+    size_ = 0;
+  }
+
+ private:
+  struct Slot {
+    uint64_t hash = 0;
+    uint32_t id = kEmpty;
+  };
+
+  static size_t capacityFor(size_t n) {
+    size_t c = 16;
+    while (c * 3 < n * 4 + 4) c <<= 1;
+    return c;
+  }
+  void rehash(size_t capacity) {
+    std::vector<Slot> old;
+    old.swap(slots_);
+    slots_.assign(capacity, Slot{});
+    mask_ = capacity - 1;
+    for (const Slot& s : old) {
+      if (s.id == kEmpty) continue;
+      size_t i = static_cast<size_t>(s.hash) & mask_;
+      while (slots_[i].id != kEmpty) i = (i + 1) & mask_;
+      slots_[i] = s;
+    }
+  }
+  void grow() { rehash(slots_.size() * 2); }
+
+  std::vector<Slot> slots_;
+  size_t mask_ = 0;
+  size_t size_ = 0;
+};
+
+/// Hash of an interior node's content (mask and child ids).
+inline uint64_t hashInterior(uint8_t mask, const uint32_t* kids, int n) {
+  uint64_t h = 0x9e3779b97f4a7c15ULL ^ mask;
+  for (int i = 0; i < n; ++i) h = (h ^ kids[i]) * 0xff51afd7ed558ccdULL + 0x632be59bd9b4e019ULL;
+  return mix64(h);
+}
+
+}  // namespace lsvdag::detail

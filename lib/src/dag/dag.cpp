@@ -1,0 +1,318 @@
+#include "lsvdag/dag.h"
+
+#include <string>
+
+#include "core/bits.h"
+#include "core/id_hash_set.h"
+
+namespace lsvdag {
+
+using detail::popcount64;
+using detail::popcount8;
+
+void InteriorLevel::append(uint8_t mask, const uint32_t* kids) {
+  masks.push_back(mask);
+  children.insert(children.end(), kids, kids + popcount8(mask));
+  firstChild.push_back(static_cast<uint32_t>(children.size()));
+}
+
+uint32_t InteriorLevel::child(uint32_t node, int octant) const {
+  const uint8_t m = masks[node];
+  if (!(m >> octant & 1)) return UINT32_MAX;
+  const int rank = popcount8(static_cast<uint8_t>(m & ((1u << octant) - 1)));
+  return children[firstChild[node] + static_cast<uint32_t>(rank)];
+}
+
+uint32_t Dag::nodeCount(int height) const {
+  if (height == kLeafHeight) return static_cast<uint32_t>(leaves.size());
+  if (height < 3 || height > levels || static_cast<size_t>(height - 3) >= interior.size()) return 0;
+  return interior[height - 3].nodeCount();
+}
+
+uint64_t Dag::totalNodes() const {
+  uint64_t n = leaves.size();
+  for (const InteriorLevel& l : interior) n += l.nodeCount();
+  return n;
+}
+
+Status checkStructure(const Dag& dag) {
+  if (dag.levels < kMinLevels || dag.levels > kMaxLevels) {
+    return invalidInput("levels " + std::to_string(dag.levels) + " outside [" +
+                        std::to_string(kMinLevels) + ", " + std::to_string(kMaxLevels) + "]");
+  }
+  if (dag.interior.size() != static_cast<size_t>(dag.levels - 2)) {
+    return invalidInput("expected " + std::to_string(dag.levels - 2) + " interior heights, found " +
+                        std::to_string(dag.interior.size()));
+  }
+  if (dag.empty()) {
+    for (const InteriorLevel& l : dag.interior) {
+      if (l.nodeCount() != 0) return invalidInput("empty Dag with interior nodes");
+    }
+    return Status::ok();
+  }
+  for (size_t i = 0; i < dag.leaves.size(); ++i) {
+    if (dag.leaves[i] == 0) return invalidInput("leaf " + std::to_string(i) + " is empty");
+  }
+  for (int h = 3; h <= dag.levels; ++h) {
+    const InteriorLevel& l = dag.level(h);
+    const std::string where = "height " + std::to_string(h);
+    if (l.firstChild.size() != l.masks.size() + 1 || l.firstChild[0] != 0) {
+      return invalidInput(where + ": child offsets do not match the node count");
+    }
+    if (l.nodeCount() == 0) return invalidInput(where + " has no nodes");
+    const uint32_t below = dag.nodeCount(h - 1);
+    for (uint32_t n = 0; n < l.nodeCount(); ++n) {
+      if (l.masks[n] == 0)
+        return invalidInput(where + ": node " + std::to_string(n) + " has an empty mask");
+      if (l.firstChild[n + 1] - l.firstChild[n] != static_cast<uint32_t>(popcount8(l.masks[n])) ||
+          l.firstChild[n + 1] > l.children.size()) {
+        return invalidInput(where + ": node " + std::to_string(n) +
+                            " child count disagrees with its mask");
+      }
+      for (uint32_t c = l.firstChild[n]; c < l.firstChild[n + 1]; ++c) {
+        if (l.children[c] >= below) {
+          return invalidInput(where + ": node " + std::to_string(n) + " references missing child " +
+                              std::to_string(l.children[c]));
+        }
+      }
+    }
+    if (l.firstChild.back() != l.children.size()) {
+      return invalidInput(where + ": trailing child ids");
+    }
+  }
+  if (dag.nodeCount(dag.levels) != 1) {
+    return invalidInput("expected one root, found " + std::to_string(dag.nodeCount(dag.levels)));
+  }
+  return Status::ok();
+}
+
+uint64_t voxelCount(const Dag& dag) {
+  if (dag.empty()) return 0;
+  std::vector<uint64_t> below(dag.leaves.size());
+  for (size_t i = 0; i < dag.leaves.size(); ++i)
+    below[i] = static_cast<uint64_t>(popcount64(dag.leaves[i]));
+  for (int h = 3; h <= dag.levels; ++h) {
+    const InteriorLevel& l = dag.level(h);
+    std::vector<uint64_t> here(l.nodeCount());
+    for (uint32_t n = 0; n < l.nodeCount(); ++n) {
+      uint64_t s = 0;
+      for (uint32_t c = l.firstChild[n]; c < l.firstChild[n + 1]; ++c) s += below[l.children[c]];
+      here[n] = s;
+    }
+    below.swap(here);
+  }
+  return below.empty() ? 0 : below[0];
+}
+
+bool contains(const Dag& dag, uint32_t x, uint32_t y, uint32_t z) {
+  if (dag.empty() || dag.levels < kMinLevels) return false;
+  const uint32_t side = 1u << dag.levels;
+  if (x >= side || y >= side || z >= side) return false;
+  uint32_t node = 0;
+  for (int h = dag.levels; h > kLeafHeight; --h) {
+    const int b = h - 1;
+    const int octant = static_cast<int>((x >> b & 1) | (y >> b & 1) << 1 | (z >> b & 1) << 2);
+    node = dag.level(h).child(node, octant);
+    if (node == UINT32_MAX) return false;
+  }
+  return dag.leaves[node] >> detail::leafBit(x & 3, y & 3, z & 3) & 1;
+}
+
+void forEachVoxel(const Dag& dag, const std::function<void(uint32_t, uint32_t, uint32_t)>& visit) {
+  if (dag.empty()) return;
+  struct Frame {
+    int height;
+    uint32_t node;
+    uint32_t x, y, z;
+  };
+  std::vector<Frame> stack{{dag.levels, 0, 0, 0, 0}};
+  while (!stack.empty()) {
+    const Frame f = stack.back();
+    stack.pop_back();
+    if (f.height == kLeafHeight) {
+      uint64_t w = dag.leaves[f.node];
+      while (w) {
+        const int bit = __builtin_ctzll(w);
+        w &= w - 1;
+        uint32_t dx, dy, dz;
+        detail::mortonDecode(static_cast<uint64_t>(bit), dx, dy, dz);
+        visit(f.x + dx, f.y + dy, f.z + dz);
+      }
+      continue;
+    }
+    const InteriorLevel& l = dag.level(f.height);
+    const uint32_t half = 1u << (f.height - 1);
+    // Push in reverse octant order so octant 0 is visited first.
+    uint32_t c = l.firstChild[f.node + 1];
+    for (int o = 7; o >= 0; --o) {
+      if (!(l.masks[f.node] >> o & 1)) continue;
+      --c;
+      stack.push_back({f.height - 1, l.children[c], f.x + (o & 1 ? half : 0),
+                       f.y + (o & 2 ? half : 0), f.z + (o & 4 ? half : 0)});
+    }
+  }
+}
+
+namespace {
+
+// Deduplicates one interior level whose children were already renumbered
+// through `childMap`. Returns the new level and fills `map` (old id -> new id).
+InteriorLevel dedupLevel(const InteriorLevel& in, const std::vector<uint32_t>& childMap,
+                         std::vector<uint32_t>& map) {
+  InteriorLevel out;
+  out.masks.reserve(in.nodeCount());
+  out.firstChild.reserve(in.nodeCount() + 1);
+  out.children.reserve(in.children.size());
+  detail::IdHashSet set(in.nodeCount());
+  map.assign(in.nodeCount(), 0);
+  uint32_t kids[8];
+  for (uint32_t n = 0; n < in.nodeCount(); ++n) {
+    const uint8_t mask = in.masks[n];
+    const int k = popcount8(mask);
+    for (int i = 0; i < k; ++i)
+      kids[i] = childMap[in.children[in.firstChild[n] + static_cast<uint32_t>(i)]];
+    const uint64_t h = detail::hashInterior(mask, kids, k);
+    const uint32_t id = set.findOrInsert(h, out.nodeCount(), [&](uint32_t other) {
+      if (out.masks[other] != mask) return false;
+      const uint32_t* o = &out.children[out.firstChild[other]];
+      for (int i = 0; i < k; ++i) {
+        if (o[i] != kids[i]) return false;
+      }
+      return true;
+    });
+    if (id == out.nodeCount()) out.append(mask, kids);
+    map[n] = id;
+  }
+  return out;
+}
+
+}  // namespace
+
+Dag reduce(const Dag& dag) {
+  Dag out;
+  out.levels = dag.levels;
+  out.transform = dag.transform;
+  out.interior.resize(dag.interior.size());
+  if (dag.empty()) return out;
+
+  // Bottom-up: merge identical nodes.
+  std::vector<uint64_t> leaves;
+  std::vector<uint32_t> map(dag.leaves.size());
+  {
+    detail::IdHashSet set(dag.leaves.size());
+    for (size_t i = 0; i < dag.leaves.size(); ++i) {
+      const uint64_t w = dag.leaves[i];
+      const uint32_t id = set.findOrInsert(detail::mix64(w), static_cast<uint32_t>(leaves.size()),
+                                           [&](uint32_t o) { return leaves[o] == w; });
+      if (id == leaves.size()) leaves.push_back(w);
+      map[i] = id;
+    }
+  }
+  std::vector<InteriorLevel> merged(dag.interior.size());
+  for (int h = 3; h <= dag.levels; ++h) {
+    std::vector<uint32_t> next;
+    merged[h - 3] = dedupLevel(dag.level(h), map, next);
+    map.swap(next);
+  }
+  const uint32_t root = map.empty() ? 0 : map[0];
+
+  // Top-down: renumber in first-visit order, dropping unreachable nodes.
+  std::vector<uint32_t> order{root};  // old ids of this height, in new order
+  for (int h = dag.levels; h >= 3; --h) {
+    const InteriorLevel& in = merged[h - 3];
+    InteriorLevel& dst = out.level(h);
+    const uint32_t belowCount =
+        h == 3 ? static_cast<uint32_t>(leaves.size()) : merged[h - 4].nodeCount();
+    std::vector<uint32_t> newId(belowCount, UINT32_MAX);
+    std::vector<uint32_t> nextOrder;
+    uint32_t kids[8];
+    for (uint32_t old : order) {
+      const uint8_t mask = in.masks[old];
+      const int k = popcount8(mask);
+      for (int i = 0; i < k; ++i) {
+        const uint32_t c = in.children[in.firstChild[old] + static_cast<uint32_t>(i)];
+        if (newId[c] == UINT32_MAX) {
+          newId[c] = static_cast<uint32_t>(nextOrder.size());
+          nextOrder.push_back(c);
+        }
+        kids[i] = newId[c];
+      }
+      dst.append(mask, kids);
+    }
+    order.swap(nextOrder);
+  }
+  out.leaves.reserve(order.size());
+  for (uint32_t old : order) out.leaves.push_back(leaves[old]);
+  return out;
+}
+
+bool isCanonical(const Dag& dag) {
+  if (!checkStructure(dag).isOk()) return false;
+  if (dag.empty()) return true;
+  {
+    detail::IdHashSet set(dag.leaves.size());
+    for (size_t i = 0; i < dag.leaves.size(); ++i) {
+      const uint64_t w = dag.leaves[i];
+      if (set.findOrInsert(detail::mix64(w), static_cast<uint32_t>(i),
+                           [&](uint32_t o) { return dag.leaves[o] == w; }) != i) {
+        return false;
+      }
+    }
+  }
+  for (int h = 3; h <= dag.levels; ++h) {
+    const InteriorLevel& l = dag.level(h);
+    detail::IdHashSet set(l.nodeCount());
+    for (uint32_t n = 0; n < l.nodeCount(); ++n) {
+      const uint32_t* kids = &l.children[l.firstChild[n]];
+      const int k = popcount8(l.masks[n]);
+      const uint32_t id =
+          set.findOrInsert(detail::hashInterior(l.masks[n], kids, k), n, [&](uint32_t o) {
+            if (l.masks[o] != l.masks[n]) return false;
+            for (int i = 0; i < k; ++i) {
+              if (l.children[l.firstChild[o] + static_cast<uint32_t>(i)] != kids[i]) return false;
+            }
+            return true;
+          });
+      if (id != n) return false;
+    }
+    // First-visit order: scanning parents in order, each child id is either
+    // already seen or exactly the next unseen id; every child node is reached.
+    uint32_t next = 0;
+    for (uint32_t c : l.children) {
+      if (c == next) {
+        ++next;
+      } else if (c > next) {
+        return false;
+      }
+    }
+    if (next != dag.nodeCount(h - 1)) return false;
+  }
+  return true;
+}
+
+DagSizes dagSizes(const Dag& dag) {
+  DagSizes s;
+  uint64_t interiorWords = 0;
+  for (const InteriorLevel& l : dag.interior) interiorWords += l.nodeCount() + l.children.size();
+  s.svdagWords = interiorWords + 2 * dag.leaves.size();
+  // Paper accounting: each leaf is a header plus one pointer per non-empty 2^3
+  // brick, and each distinct non-empty brick byte is a one-word node.
+  uint64_t leafWords = 0;
+  bool seen[256] = {};
+  for (uint64_t w : dag.leaves) {
+    leafWords += 1;
+    for (int b = 0; b < 8; ++b) {
+      const uint8_t byte = static_cast<uint8_t>(w >> (8 * b));
+      if (byte) {
+        ++leafWords;
+        seen[byte] = true;
+      }
+    }
+  }
+  uint64_t distinct = 0;
+  for (int i = 1; i < 256; ++i) distinct += seen[i] ? 1 : 0;
+  s.paperBytes = 4 * (interiorWords + leafWords + distinct);
+  return s;
+}
+
+}  // namespace lsvdag
