@@ -14,6 +14,7 @@ target_compile_definitions(lsvdag PRIVATE LSVDAG_VERSION_STRING="${PROJECT_VERSI
 add_subdirectory(src/core)
 add_subdirectory(src/dag)
 add_subdirectory(src/build)
+add_subdirectory(src/format)
 
 
 # Installation and the config package (find_package(lsvdag)).

@@ -1,0 +1,221 @@
+// The .lsvdag file format: writer, reader and validator.
+//
+// The byte layout is specified in format-spec/lsvdag-format.md. In short:
+//
+//   offset 0   ┌──────────────────────────────┐
+//              │ fixed header (32 bytes)      │ magic "LSVDAG\r\n", version, sizes
+//              │ table of contents            │ one 40-byte entry per section
+//              │ header checksum (xxh64)      │ covers fixed header + table
+//              ├──────────────────────────────┤ 8-byte aligned, zero padding
+//              │ GRID  levels, world transform│ required
+//              │ LVLS  per-height node table  │ required
+//              │ META  key/value strings      │ optional
+//              │ NODE  svdag 32-bit words     │ required, raw or zstd
+//              └──────────────────────────────┘
+//
+// Every multi-byte field is little-endian; every byte of a file is covered by a
+// checksum or must be zero, so full validation detects any single bit flip.
+//
+// The format version (major.minor) is separate from the library version.
+// Readers refuse another major version, read a newer minor version as far as
+// they understand it, skip unknown optional sections and refuse unknown
+// required ones.
+//
+// Readers are safe for untrusted input: every count, offset, length and
+// pointer is checked before it is used, allocations are bounded by the file
+// size, and every failure is a Status whose message names the file, the check
+// and the byte offset.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "lsvdag/dag.h"
+#include "lsvdag/status.h"
+
+namespace lsvdag {
+
+/// A version of the file format (not of the library).
+struct FormatVersion {
+  uint16_t major = 0;
+  uint16_t minor = 0;
+};
+
+constexpr bool operator==(FormatVersion a, FormatVersion b) {
+  return a.major == b.major && a.minor == b.minor;
+}
+constexpr bool operator!=(FormatVersion a, FormatVersion b) { return !(a == b); }
+constexpr bool operator<(FormatVersion a, FormatVersion b) {
+  return a.major != b.major ? a.major < b.major : a.minor < b.minor;
+}
+constexpr bool operator>=(FormatVersion a, FormatVersion b) { return !(a < b); }
+
+/// The version this library writes; it reads every 1.x file.
+constexpr FormatVersion kFormatVersion{1, 0};
+
+/// The first format version with each feature. When a later version adds a
+/// feature, readers test a file's version against its constant, never against
+/// bare numbers.
+constexpr FormatVersion kFormatFeatureSectionTable{1, 0};  // header, TOC, xxh64 checksums
+constexpr FormatVersion kFormatFeatureZstdSections{1, 0};  // compression method 1 (zstd)
+constexpr FormatVersion kFormatFeatureGridSection{1, 0};   // GRID
+constexpr FormatVersion kFormatFeatureLevelTable{1, 0};    // LVLS
+constexpr FormatVersion kFormatFeatureSvdagNodes{1, 0};    // NODE in the svdag layout
+constexpr FormatVersion kFormatFeatureMetadata{1, 0};      // META
+
+/// "1.0" style text of a version.
+std::string formatVersionString(FormatVersion version);
+
+/// How a section's bytes are stored.
+enum class SectionCompression : uint8_t {
+  kRaw = 0,   // stored bytes are the section's bytes
+  kZstd = 1,  // stored bytes are one zstd frame
+};
+
+/// Free-form key/value metadata (UTF-8). Kept sorted by key, which is also the
+/// order in which it is written.
+using Metadata = std::map<std::string, std::string>;
+
+/// Well-known metadata keys (other keys are allowed).
+constexpr const char* kMetaProducer = "producer";  // program and version that wrote the file
+constexpr const char* kMetaOptions = "options";    // options the scene was built with
+constexpr const char* kMetaSource = "source";      // input the scene was built from
+constexpr const char* kMetaError = "error";        // measured error of a lossy pass
+
+/// Options of encodeFile() and writeFile().
+struct WriteOptions {
+  /// Storage of the NODE section. Raw (the default) keeps the file
+  /// memory-mappable; zstd makes it smaller.
+  SectionCompression nodeCompression = SectionCompression::kRaw;
+  /// zstd level in [1, 22] when nodeCompression is kZstd; 3 is zstd's default.
+  int zstdLevel = 3;
+};
+
+/// One entry of a file's table of contents.
+struct SectionInfo {
+  std::string tag;            // 4 ASCII characters, e.g. "NODE"
+  bool required = false;      // a reader that does not know the tag must refuse the file
+  uint8_t compression = 0;    // 0 raw, 1 zstd (SectionCompression); others unknown to 1.0
+  uint64_t offset = 0;        // byte offset of the stored bytes in the file
+  uint64_t storedLength = 0;  // bytes in the file
+  uint64_t rawLength = 0;     // bytes after decompression
+  uint64_t checksum = 0;      // xxh64 of the stored bytes
+  bool known = false;         // whether this library understands the section
+};
+
+/// One row of the level table (LVLS): where a height's nodes sit in NODE.
+struct LevelInfo {
+  int height = 0;
+  uint32_t nodeCount = 0;
+  uint64_t wordOffset = 0;  // in 32-bit words from the start of the NODE section
+  uint64_t wordCount = 0;
+};
+
+/// Everything a file says about itself without decoding its nodes.
+struct FileInfo {
+  FormatVersion version;
+  uint64_t fileBytes = 0;
+  std::vector<SectionInfo> sections;  // in file order
+  int levels = 0;
+  GridTransform transform;
+  uint64_t voxelCount = 0;
+  std::vector<LevelInfo> heights;  // top-down: heights[0] is the root (height `levels`)
+  Metadata metadata;
+
+  /// Node count of `height`, 0 for heights outside [2, levels].
+  uint32_t nodeCount(int height) const;
+  uint64_t totalNodes() const;
+  /// Words of the NODE section (the svdag size in 32-bit words).
+  uint64_t nodeWords() const;
+  /// The section with `tag`, or null.
+  const SectionInfo* section(const std::string& tag) const;
+};
+
+/// A decoded file.
+struct FileContents {
+  Dag dag;
+  Metadata metadata;
+  FileInfo info;
+};
+
+/// The outcome of a successful validation.
+struct ValidationReport {
+  bool full = false;  // whether every byte was checked (validate ... full)
+  FormatVersion version;
+  uint64_t fileBytes = 0;
+  uint32_t sectionCount = 0;
+  int levels = 0;       // full only
+  uint64_t nodes = 0;   // full only
+  uint64_t voxels = 0;  // full only
+};
+
+// ---------------------------------------------------------------------------
+// Writing
+
+/// Encodes `dag` and `metadata` as a complete .lsvdag file in memory.
+/// The Dag is written in canonical form (DESIGN.md §3): when it is not
+/// canonical, a reduced copy is written, so the bytes are a function of the
+/// voxel set, the transform, the metadata and the options.
+/// Fails with kInvalidArgument for an empty Dag, a malformed Dag (see
+/// checkStructure), a non-finite origin, a voxel size that is not finite and
+/// positive, metadata with an empty key or text that is not valid UTF-8, or
+/// options out of range; kOutOfRange when the NODE section would exceed 2^32
+/// words; kInternal when zstd fails.
+Result<std::vector<uint8_t>> encodeFile(const Dag& dag, const Metadata& metadata,
+                                        const WriteOptions& options = {});
+
+/// Encodes as encodeFile() and writes the bytes to `path`: to a temporary file
+/// in the same directory first, then renamed over `path`. On any failure no
+/// temporary file is left and `path` is unchanged (absent if it was absent).
+/// Fails as encodeFile(), or with kIoError (naming the path and the system's
+/// reason) when the directory is not writable, the disk is full, or a write,
+/// flush, close or rename fails.
+Status writeFile(const std::string& path, const Dag& dag, const Metadata& metadata,
+                 const WriteOptions& options = {});
+
+// ---------------------------------------------------------------------------
+// Reading. `name` is the file name used in error messages.
+
+/// Decodes a complete file from memory: header, table of contents, every
+/// section checksum, GRID, LVLS, META and every node (pointers, masks,
+/// reserved bits, leaf words, voxel count), and zero padding. Unknown optional
+/// sections are skipped. It does not require canonical node order or unique
+/// nodes (validate with full = true for that).
+/// Fails with kUnsupportedFormat for a bad magic, another major version, an
+/// unknown required section or an unknown compression method of a required
+/// section; kCorruptFile for anything else that is wrong.
+Result<FileContents> decodeFile(const uint8_t* data, size_t size,
+                                const std::string& name = "<memory>");
+
+/// Reads and decodes the file at `path` as decodeFile() does.
+/// Also fails with kIoError when the file cannot be opened or read.
+Result<FileContents> readFile(const std::string& path);
+
+/// Reads only the header, table of contents, GRID, LVLS and META (checking
+/// their checksums) without reading or decoding the NODE section, so it costs
+/// the same for any scene size. LVLS is checked against NODE's length.
+/// Fails as decodeFile() for those parts.
+Result<FileInfo> decodeFileInfo(const uint8_t* data, size_t size,
+                                const std::string& name = "<memory>");
+
+/// Reads the file at `path` as decodeFileInfo() does; kIoError if unreadable.
+Result<FileInfo> readFileInfo(const std::string& path);
+
+/// Validates an encoded file. Without `full`, only the header and table of
+/// contents are checked (structure, reserved fields, section bounds and the
+/// header checksum): fast, constant cost. With `full`, also every section
+/// checksum and every node as decodeFile() does, plus canonical form: no two
+/// identical nodes within a height and nodes in canonical first-visit order,
+/// with every node reachable. Fails with kCorruptFile or kUnsupportedFormat
+/// naming the check and the byte offset.
+Result<ValidationReport> validateEncodedFile(const uint8_t* data, size_t size, bool full,
+                                             const std::string& name = "<memory>");
+
+/// Validates the file at `path` as validateEncodedFile() does; kIoError if the
+/// file cannot be opened or read.
+Result<ValidationReport> validateFile(const std::string& path, bool full);
+
+}  // namespace lsvdag

@@ -1,0 +1,117 @@
+// Public reading and validation entry points over FileDecoder.
+#include <memory>
+#include <string>
+
+#include "format/decoder.h"
+#include "lsvdag/format.h"
+
+namespace lsvdag {
+
+std::string formatVersionString(FormatVersion version) {
+  return std::to_string(version.major) + "." + std::to_string(version.minor);
+}
+
+uint32_t FileInfo::nodeCount(int height) const {
+  for (const LevelInfo& lv : heights) {
+    if (lv.height == height) return lv.nodeCount;
+  }
+  return 0;
+}
+
+uint64_t FileInfo::totalNodes() const {
+  uint64_t n = 0;
+  for (const LevelInfo& lv : heights) n += lv.nodeCount;
+  return n;
+}
+
+uint64_t FileInfo::nodeWords() const {
+  uint64_t n = 0;
+  for (const LevelInfo& lv : heights) n += lv.wordCount;
+  return n;
+}
+
+const SectionInfo* FileInfo::section(const std::string& tag) const {
+  for (const SectionInfo& s : sections) {
+    if (s.tag == tag) return &s;
+  }
+  return nullptr;
+}
+
+namespace {
+
+using format::ByteSource;
+using format::FileDecoder;
+using format::FileSource;
+using format::MemorySource;
+
+Result<FileContents> decodeContents(const ByteSource& src) {
+  FileDecoder dec(src);
+  LSVDAG_RETURN_IF_ERROR(dec.decodeHeader());
+  LSVDAG_RETURN_IF_ERROR(dec.decodeInfo());
+  FileContents out;
+  LSVDAG_RETURN_IF_ERROR(dec.decodeNodes(out.dag));
+  LSVDAG_RETURN_IF_ERROR(dec.checkUnreadBytes());
+  out.info = std::move(dec.info());
+  out.metadata = out.info.metadata;
+  return out;
+}
+
+Result<FileInfo> decodeInfoOnly(const ByteSource& src) {
+  FileDecoder dec(src);
+  LSVDAG_RETURN_IF_ERROR(dec.decodeHeader());
+  LSVDAG_RETURN_IF_ERROR(dec.decodeInfo());
+  return std::move(dec.info());
+}
+
+Result<ValidationReport> validateSource(const ByteSource& src, bool full) {
+  FileDecoder dec(src);
+  LSVDAG_RETURN_IF_ERROR(dec.decodeHeader());
+  ValidationReport report;
+  report.full = full;
+  if (full) {
+    LSVDAG_RETURN_IF_ERROR(dec.decodeInfo());
+    Dag dag;
+    LSVDAG_RETURN_IF_ERROR(dec.decodeNodes(dag));
+    LSVDAG_RETURN_IF_ERROR(dec.checkUnreadBytes());
+    LSVDAG_RETURN_IF_ERROR(dec.checkCanonical(dag));
+    report.levels = dec.info().levels;
+    report.nodes = dec.info().totalNodes();
+    report.voxels = dec.info().voxelCount;
+  }
+  report.version = dec.info().version;
+  report.fileBytes = dec.info().fileBytes;
+  report.sectionCount = static_cast<uint32_t>(dec.info().sections.size());
+  return report;
+}
+
+}  // namespace
+
+Result<FileContents> decodeFile(const uint8_t* data, size_t size, const std::string& name) {
+  return decodeContents(MemorySource(data, size, name));
+}
+
+Result<FileContents> readFile(const std::string& path) {
+  LSVDAG_ASSIGN_OR_RETURN(std::unique_ptr<FileSource> src, FileSource::open(path));
+  return decodeContents(*src);
+}
+
+Result<FileInfo> decodeFileInfo(const uint8_t* data, size_t size, const std::string& name) {
+  return decodeInfoOnly(MemorySource(data, size, name));
+}
+
+Result<FileInfo> readFileInfo(const std::string& path) {
+  LSVDAG_ASSIGN_OR_RETURN(std::unique_ptr<FileSource> src, FileSource::open(path));
+  return decodeInfoOnly(*src);
+}
+
+Result<ValidationReport> validateEncodedFile(const uint8_t* data, size_t size, bool full,
+                                             const std::string& name) {
+  return validateSource(MemorySource(data, size, name), full);
+}
+
+Result<ValidationReport> validateFile(const std::string& path, bool full) {
+  LSVDAG_ASSIGN_OR_RETURN(std::unique_ptr<FileSource> src, FileSource::open(path));
+  return validateSource(*src, full);
+}
+
+}  // namespace lsvdag
