@@ -34,4 +34,8 @@ find_package(Threads REQUIRED)
 find_package(zstd REQUIRED)
 
 add_subdirectory(lib)
+if(LSVDAG_BUILD_APPS)
+  find_package(CLI11 REQUIRED)
+  add_subdirectory(apps)
+endif()
 

@@ -16,10 +16,23 @@ add_subdirectory(src/dag)
 add_subdirectory(src/build)
 add_subdirectory(src/format)
 
+if(LSVDAG_BUILD_IO)
+  find_package(draco REQUIRED)
+  # lsvdag::io — adapters to third-party formats (meshes via Draco).
+  add_library(lsvdag_io)
+  add_library(lsvdag::io ALIAS lsvdag_io)
+  set_target_properties(lsvdag_io PROPERTIES OUTPUT_NAME lsvdag_io EXPORT_NAME io)
+  target_include_directories(lsvdag_io PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
+  target_link_libraries(lsvdag_io PUBLIC lsvdag PRIVATE $<BUILD_INTERFACE:lsvdag_warnings> draco::draco)
+  add_subdirectory(src/io)
+endif()
 
 # Installation and the config package (find_package(lsvdag)).
 include(CMakePackageConfigHelpers)
 set(lsvdag_targets lsvdag)
+if(LSVDAG_BUILD_IO)
+  list(APPEND lsvdag_targets lsvdag_io)
+endif()
 install(TARGETS ${lsvdag_targets} EXPORT lsvdagTargets
         ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
         LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}

@@ -1,0 +1,224 @@
+#include "app_support.h"
+
+#include <unistd.h>
+
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <fstream>
+#include <iostream>
+
+#include "CLI/CLI.hpp"
+#include "lsvdag/format.h"
+#include "lsvdag/version.h"
+
+namespace lsvdag::app {
+
+std::string versionLine(const std::string& program) {
+  return program + " " LSVDAG_VERSION_STRING " (liblsvdag " + libraryVersion() +
+         ", .lsvdag format " + formatVersionString(kFormatVersion) + ")";
+}
+
+int parseCommandLine(CLI::App& app, int argc, char** argv) {
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::CallForHelp& e) {
+    std::cout << app.help();
+    return kExitOk;
+  } catch (const CLI::CallForAllHelp& e) {
+    std::cout << app.help("", CLI::AppFormatMode::All);
+    return kExitOk;
+  } catch (const CLI::CallForVersion& e) {
+    std::cout << e.what() << "\n";
+    return kExitOk;
+  } catch (const CLI::ParseError& e) {
+    std::cerr << app.get_name() << ": " << e.what() << "\n"
+              << "Run with --help for more information.\n";
+    return kExitUsage;
+  }
+  return -1;
+}
+
+int fail(const std::string& program, const Status& status) {
+  std::cerr << program << ": " << status.message() << "\n";
+  return kExitFailure;
+}
+
+ProgressBar::ProgressBar(bool enabled)
+    : enabled_(enabled && isatty(STDERR_FILENO)),
+      start_(std::chrono::steady_clock::now()),
+      last_() {}
+
+ProgressBar::~ProgressBar() { finish(); }
+
+ProgressCallback ProgressBar::callback() {
+  return [this](const Progress& p) {
+    update(p);
+    return true;
+  };
+}
+
+void ProgressBar::update(const Progress& p) {
+  if (!enabled_) return;
+  const auto now = std::chrono::steady_clock::now();
+  if (drawn_ && p.done != p.total && now - last_ < std::chrono::milliseconds(100)) return;
+  last_ = now;
+  const double elapsed = std::chrono::duration<double>(now - start_).count();
+  char line[160];
+  if (p.total > 0) {
+    const double f = static_cast<double>(p.done) / static_cast<double>(p.total);
+    const int width = 30;
+    const int filled = static_cast<int>(f * width);
+    std::string bar(static_cast<size_t>(filled), '#');
+    bar.resize(width, '.');
+    std::snprintf(line, sizeof line, "\r%-10s [%s] %5.1f%% %llu/%llu  %.1fs", p.phase, bar.c_str(),
+                  100.0 * f, static_cast<unsigned long long>(p.done),
+                  static_cast<unsigned long long>(p.total), elapsed);
+  } else {
+    std::snprintf(line, sizeof line, "\r%-10s %llu  %.1fs", p.phase,
+                  static_cast<unsigned long long>(p.done), elapsed);
+  }
+  std::fputs(line, stderr);
+  std::fputs("\x1b[K", stderr);
+  std::fflush(stderr);
+  drawn_ = true;
+}
+
+void ProgressBar::finish() {
+  if (!drawn_) return;
+  std::fputs("\r\x1b[K", stderr);
+  std::fflush(stderr);
+  drawn_ = false;
+}
+
+std::string jsonEscape(const std::string& s) {
+  std::string out;
+  out.reserve(s.size() + 2);
+  for (unsigned char c : s) {
+    switch (c) {
+      case '"':
+        out += "\\\"";
+        break;
+      case '\\':
+        out += "\\\\";
+        break;
+      case '\n':
+        out += "\\n";
+        break;
+      case '\r':
+        out += "\\r";
+        break;
+      case '\t':
+        out += "\\t";
+        break;
+      default:
+        if (c < 0x20) {
+          char buf[8];
+          std::snprintf(buf, sizeof buf, "\\u%04x", c);
+          out += buf;
+        } else {
+          out += static_cast<char>(c);
+        }
+    }
+  }
+  return out;
+}
+
+void JsonWriter::separate() {
+  if (afterKey_) {
+    afterKey_ = false;
+    return;
+  }
+  if (!first_.empty()) {
+    if (!first_.back()) out_ += ", ";
+    first_.back() = false;
+  }
+}
+
+JsonWriter& JsonWriter::beginObject() {
+  separate();
+  out_ += "{";
+  first_.push_back(true);
+  return *this;
+}
+JsonWriter& JsonWriter::endObject() {
+  out_ += "}";
+  first_.pop_back();
+  return *this;
+}
+JsonWriter& JsonWriter::beginArray() {
+  separate();
+  out_ += "[";
+  first_.push_back(true);
+  return *this;
+}
+JsonWriter& JsonWriter::endArray() {
+  out_ += "]";
+  first_.pop_back();
+  return *this;
+}
+JsonWriter& JsonWriter::key(const std::string& k) {
+  separate();
+  out_ += "\"" + jsonEscape(k) + "\": ";
+  afterKey_ = true;
+  return *this;
+}
+JsonWriter& JsonWriter::value(const std::string& v) {
+  separate();
+  out_ += "\"" + jsonEscape(v) + "\"";
+  return *this;
+}
+JsonWriter& JsonWriter::value(uint64_t v) {
+  separate();
+  out_ += std::to_string(v);
+  return *this;
+}
+JsonWriter& JsonWriter::value(int64_t v) {
+  separate();
+  out_ += std::to_string(v);
+  return *this;
+}
+JsonWriter& JsonWriter::value(double v) {
+  separate();
+  if (!std::isfinite(v)) {
+    out_ += "null";
+    return *this;
+  }
+  // Shortest of %.15g / %.17g that reads back as the same double.
+  char buf[40];
+  std::snprintf(buf, sizeof buf, "%.15g", v);
+  if (std::strtod(buf, nullptr) != v) std::snprintf(buf, sizeof buf, "%.17g", v);
+  out_ += buf;
+  return *this;
+}
+JsonWriter& JsonWriter::value(bool v) {
+  separate();
+  out_ += v ? "true" : "false";
+  return *this;
+}
+JsonWriter& JsonWriter::null() {
+  separate();
+  out_ += "null";
+  return *this;
+}
+
+Status writeTextFile(const std::string& path, const std::string& text) {
+  const std::string tmp = path + ".tmp";
+  {
+    std::ofstream f(tmp, std::ios::binary | std::ios::trunc);
+    if (!f) return ioError(path + ": cannot open for writing");
+    f << text;
+    f.flush();
+    if (!f) {
+      std::remove(tmp.c_str());
+      return ioError(path + ": write failed");
+    }
+  }
+  if (std::rename(tmp.c_str(), path.c_str()) != 0) {
+    std::remove(tmp.c_str());
+    return ioError(path + ": cannot rename temporary file into place");
+  }
+  return Status::ok();
+}
+
+}  // namespace lsvdag::app

@@ -1,0 +1,145 @@
+// lsvdag-info: what a .lsvdag file holds, as text or as JSON.
+#include <cstdio>
+#include <cstdlib>
+#include <iostream>
+#include <string>
+
+#include "CLI/CLI.hpp"
+#include "app_support.h"
+#include "lsvdag/dag.h"
+#include "lsvdag/format.h"
+
+namespace {
+
+using namespace lsvdag;
+
+const char* compressionName(uint8_t c) {
+  switch (c) {
+    case 0:
+      return "raw";
+    case 1:
+      return "zstd";
+    default:
+      return "unknown";
+  }
+}
+
+std::string number(double v) {
+  char buf[40];
+  std::snprintf(buf, sizeof buf, "%.15g", v);
+  if (std::strtod(buf, nullptr) != v) std::snprintf(buf, sizeof buf, "%.17g", v);
+  return buf;
+}
+
+std::string toJson(const std::string& path, const FileContents& file, const DagSizes& sizes) {
+  const FileInfo& info = file.info;
+  app::JsonWriter j;
+  j.beginObject();
+  j.key("file").value(path);
+  j.key("format_version").value(formatVersionString(info.version));
+  j.key("file_bytes").value(info.fileBytes);
+  j.key("levels").value(info.levels);
+  j.key("voxels").value(info.voxelCount);
+  j.key("nodes").value(info.totalNodes());
+  j.key("nodes_per_height").beginArray();
+  for (int h = 0; h <= info.levels; ++h) j.value(info.nodeCount(h));
+  j.endArray();
+  j.key("bytes_svdag").value(sizes.svdagBytes());
+  j.key("bytes_paper").value(sizes.paperBytes);
+  j.key("grid").beginObject();
+  j.key("origin").beginArray();
+  for (double o : info.transform.origin) j.value(o);
+  j.endArray();
+  j.key("voxel_size").value(info.transform.voxelSize);
+  j.endObject();
+  j.key("sections").beginArray();
+  for (const SectionInfo& s : info.sections) {
+    char checksum[24];
+    std::snprintf(checksum, sizeof checksum, "%016llx",
+                  static_cast<unsigned long long>(s.checksum));
+    j.beginObject();
+    j.key("tag").value(s.tag);
+    j.key("required").value(s.required);
+    j.key("known").value(s.known);
+    j.key("compression").value(compressionName(s.compression));
+    j.key("offset").value(s.offset);
+    j.key("stored_bytes").value(s.storedLength);
+    j.key("raw_bytes").value(s.rawLength);
+    j.key("xxh64").value(std::string(checksum));
+    j.endObject();
+  }
+  j.endArray();
+  j.key("metadata").beginObject();
+  for (const auto& [k, v] : file.metadata) j.key(k).value(v);
+  j.endObject();
+  j.endObject();
+  return j.str();
+}
+
+void printText(const std::string& path, const FileContents& file, const DagSizes& sizes) {
+  const FileInfo& info = file.info;
+  std::cout << path << "\n";
+  std::cout << "  format      " << formatVersionString(info.version) << ", " << info.fileBytes
+            << " bytes\n";
+  std::cout << "  levels      " << info.levels << " (" << (1u << info.levels) << "^3 voxels)\n";
+  std::cout << "  voxels      " << info.voxelCount << "\n";
+  std::cout << "  grid        origin (" << number(info.transform.origin[0]) << ", "
+            << number(info.transform.origin[1]) << ", " << number(info.transform.origin[2])
+            << "), voxel size " << number(info.transform.voxelSize) << "\n";
+  std::cout << "  nodes       " << info.totalNodes() << "\n";
+  for (const LevelInfo& lv : info.heights) {
+    std::cout << "    height " << (lv.height < 10 ? " " : "") << lv.height << "  " << lv.nodeCount
+              << (lv.height == kLeafHeight ? " leaves" : "") << "\n";
+  }
+  std::cout << "  size        " << sizes.svdagBytes() << " bytes svdag (" << sizes.svdagWords
+            << " words), " << sizes.paperBytes << " bytes in the paper's accounting\n";
+  std::cout << "  sections\n";
+  for (const SectionInfo& s : info.sections) {
+    std::cout << "    " << s.tag << "  " << (s.required ? "required" : "optional") << "  "
+              << compressionName(s.compression) << "  at " << s.offset << ", " << s.storedLength
+              << " bytes";
+    if (s.storedLength != s.rawLength) std::cout << " (" << s.rawLength << " decoded)";
+    if (!s.known) std::cout << "  (unknown to this reader, skipped)";
+    std::cout << "\n";
+  }
+  if (!file.metadata.empty()) {
+    std::cout << "  metadata\n";
+    for (const auto& [k, v] : file.metadata) std::cout << "    " << k << " = " << v << "\n";
+  }
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  const std::string program = "lsvdag-info";
+  CLI::App app{
+      "Prints what a .lsvdag file holds: format version, grid, node counts per height, "
+      "sizes, sections and metadata.",
+      program};
+  std::string path;
+  bool json = false;
+  app.add_option("file", path, "The .lsvdag file")->required();
+  app.add_flag("--json", json, "Print one JSON object instead of text");
+  app.set_version_flag("--version", app::versionLine(program));
+  if (const int rc = app::parseCommandLine(app, argc, argv); rc >= 0) return rc;
+
+  Result<FileContents> file = readFile(path);
+  if (!file) return app::fail(program, file.status());
+  const DagSizes sizes = dagSizes(file->dag);
+  if (file->info.version.minor > kFormatVersion.minor) {
+    std::cerr << program << ": note: " << path << " is format "
+              << formatVersionString(file->info.version) << ", newer than this reader ("
+              << formatVersionString(kFormatVersion) << "); parts it does not know were skipped\n";
+  }
+  if (json) {
+    std::cout << toJson(path, *file, sizes) << "\n";
+  } else {
+    printText(path, *file, sizes);
+  }
+  std::cout.flush();
+  if (!std::cout) {
+    std::cerr << program << ": cannot write to standard output\n";
+    return app::kExitFailure;
+  }
+  return app::kExitOk;
+}

@@ -1,0 +1,1 @@
+target_sources(lsvdag_io PRIVATE mesh_io.cpp)
