@@ -1,0 +1,9 @@
+# The apps run as programs.
+add_executable(lsvdag_convert_cli_tests convert_test.cpp)
+target_link_libraries(lsvdag_convert_cli_tests PRIVATE lsvdag_test_support lsvdag::io GTest::gtest_main
+                      $<BUILD_INTERFACE:lsvdag_warnings>)
+target_compile_definitions(lsvdag_convert_cli_tests PRIVATE
+                           LSVDAG_CONVERT_EXE="$<TARGET_FILE:lsvdag-convert>"
+                           LSVDAG_SAMPLE_MESH="${PROJECT_SOURCE_DIR}/tests/data/sample-knot.drc")
+add_dependencies(lsvdag_convert_cli_tests lsvdag-convert)
+gtest_discover_tests(lsvdag_convert_cli_tests TEST_PREFIX "apps." DISCOVERY_TIMEOUT 60)

@@ -1,0 +1,227 @@
+// lsvdag-convert run as a program: exit codes, messages, outputs, determinism.
+#include <gtest/gtest.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <cmath>
+#include <string>
+#include <vector>
+
+#include "lsvdag/build.h"
+#include "lsvdag/format.h"
+#include "lsvdag/io/mesh_io.h"
+#include "support/run_app.h"
+#include "support/test_support.h"
+
+namespace lsvdag::testing {
+namespace {
+
+const std::string kConvert = LSVDAG_CONVERT_EXE;
+const std::string kSample = LSVDAG_SAMPLE_MESH;
+
+bool has(const std::string& s, const std::string& part) {
+  return s.find(part) != std::string::npos;
+}
+
+// A small OBJ: a tetrahedron inside [0,1]^3.
+const char* kTetra =
+    "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\n"
+    "f 1 2 3\nf 1 2 4\nf 1 3 4\nf 2 3 4\n";
+
+TEST(ConvertCli, HelpAndVersionExitZero) {
+  AppRun help = runApp(kConvert, {"--help"});
+  EXPECT_EQ(help.exitCode, 0);
+  EXPECT_TRUE(has(help.out, "--levels"));
+  EXPECT_TRUE(has(help.out, "--bbox"));
+  AppRun version = runApp(kConvert, {"--version"});
+  EXPECT_EQ(version.exitCode, 0);
+  EXPECT_TRUE(has(version.out, "lsvdag-convert 0.1.0"));
+  EXPECT_TRUE(has(version.out, "format 1.0"));
+}
+
+TEST(ConvertCli, UsageErrorsExitTwoAndWriteNothing) {
+  TempDir dir;
+  const std::string mesh = dir.write("t.obj", kTetra);
+  const std::string out = dir.file("t.lsvdag");
+  struct Case {
+    std::vector<std::string> args;
+    std::string message;
+  } cases[] = {
+      {{mesh, out}, "--levels is required"},
+      {{mesh, out, "--levels", "2"}, "--levels"},
+      {{mesh, out, "--levels", "21"}, "--levels"},
+      {{mesh, out, "--levels", "x"}, "--levels"},
+      {{mesh, out, "--levels", "5", "--frobnicate"}, "frobnicate"},
+      {{mesh, dir.file("t.vdb"), "--levels", "5"}, "must end in .lsvdag"},
+      {{dir.write("t.xyz", "1 2 3\n"), out, "--levels", "5"}, "not a supported"},
+      {{mesh, out, "--levels", "5", "--chunk-levels", "6"}, "exceeds --levels"},
+      {{mesh, out, "--levels", "5", "--bbox", "0", "0", "0"}, "bbox"},
+      {{mesh}, "output is required"},
+  };
+  for (const Case& c : cases) {
+    AppRun r = runApp(kConvert, c.args);
+    EXPECT_EQ(r.exitCode, 2) << c.message;
+    EXPECT_TRUE(has(r.err, c.message)) << "stderr: " << r.err;
+    EXPECT_FALSE(fileExists(out));
+  }
+}
+
+TEST(ConvertCli, ConvertsTheSampleMeshLikeTheLibrary) {
+  TempDir dir;
+  const std::string out = dir.file("knot.lsvdag");
+  const std::string stats = dir.file("stats.json");
+  AppRun r = runApp(kConvert, {kSample, out, "--levels", "6", "--stats-json", stats});
+  ASSERT_EQ(r.exitCode, 0) << r.err;
+  EXPECT_TRUE(has(r.out, "11756 voxels"));
+  EXPECT_TRUE(r.err.empty()) << "no progress bar when stderr is not a terminal: " << r.err;
+
+  Result<ValidationReport> valid = validateFile(out, /*full=*/true);
+  ASSERT_TRUE(valid.isOk()) << valid.status().toString();
+  Result<FileContents> file = readFile(out);
+  ASSERT_TRUE(file.isOk()) << file.status().toString();
+  EXPECT_EQ(voxelCount(file->dag), 11756u);
+  EXPECT_EQ(file->metadata.at("source"), "sample-knot.drc");
+  EXPECT_TRUE(has(file->metadata.at("producer"), "lsvdag-convert"));
+
+  Result<TriangleMesh> mesh = io::readMesh(kSample);
+  ASSERT_TRUE(mesh.isOk());
+  const Dag expected = buildFromMesh(*mesh, 6, MeshFit{});
+  EXPECT_TRUE(identicalDags(expected, file->dag));
+
+  const std::string json = readBytes(stats);
+  for (const char* key :
+       {"\"voxels\": 11756", "\"levels\": 6", "\"nodes_per_height\": [0, 0, ",
+        "\"bytes_svdag\": ", "\"bytes_paper\": ", "\"triangles\": 18432", "\"seconds\": {"}) {
+    EXPECT_TRUE(has(json, key)) << key << " missing in " << json;
+  }
+  const DagSizes sizes = dagSizes(expected);
+  EXPECT_TRUE(has(json, "\"bytes_svdag\": " + std::to_string(sizes.svdagBytes())));
+  EXPECT_TRUE(has(json, "\"bytes_paper\": " + std::to_string(sizes.paperBytes)));
+}
+
+TEST(ConvertCli, QuietPrintsNothing) {
+  TempDir dir;
+  AppRun r = runApp(kConvert, {kSample, dir.file("q.lsvdag"), "--levels", "5", "--quiet"});
+  EXPECT_EQ(r.exitCode, 0);
+  EXPECT_TRUE(r.out.empty());
+  EXPECT_TRUE(r.err.empty());
+}
+
+TEST(ConvertCli, FilesAreByteIdenticalForAnyThreadCountAndChunkSize) {
+  TempDir dir;
+  std::string reference;
+  const std::vector<std::vector<std::string>> variants = {{"-j", "1"},
+                                                          {"-j", "2"},
+                                                          {"-j", "3"},
+                                                          {"--chunk-levels", "3"},
+                                                          {"--chunk-levels", "5"},
+                                                          {"--chunk-levels", "7", "-j", "2"},
+                                                          {"--chunk-levels", "8", "-j", "1"}};
+  for (size_t i = 0; i < variants.size(); ++i) {
+    const std::string out = dir.file("v" + std::to_string(i) + ".lsvdag");
+    std::vector<std::string> args = {kSample, out, "--levels", "8", "--quiet"};
+    args.insert(args.end(), variants[i].begin(), variants[i].end());
+    AppRun r = runApp(kConvert, args);
+    ASSERT_EQ(r.exitCode, 0) << r.err;
+    const std::string bytes = readBytes(out);
+    ASSERT_FALSE(bytes.empty());
+    if (i == 0) {
+      reference = bytes;
+    } else {
+      EXPECT_EQ(bytes, reference) << "variant " << i << " differs";
+    }
+  }
+}
+
+TEST(ConvertCli, ExplicitBoxSetsTheTransform) {
+  TempDir dir;
+  const std::string mesh = dir.write("t.obj", kTetra);
+  const std::string out = dir.file("t.lsvdag");
+  // A box of longest extent 4 centred on (1, 0.5, 0.5): side 4, origin (-1, -1.5, -1.5).
+  AppRun r =
+      runApp(kConvert, {mesh, out, "--levels", "4", "--bbox", "-1", "0", "0", "3", "1", "1", "-q"});
+  ASSERT_EQ(r.exitCode, 0) << r.err;
+  Result<FileContents> file = readFile(out);
+  ASSERT_TRUE(file.isOk());
+  EXPECT_EQ(file->dag.transform.voxelSize, 0.25);
+  EXPECT_EQ(file->dag.transform.origin[0], -1.0);
+  EXPECT_EQ(file->dag.transform.origin[1], -1.5);
+  EXPECT_EQ(file->dag.transform.origin[2], -1.5);
+  // The unit tetrahedron spans voxels 4..8 along each axis of the 16^3 grid.
+  EXPECT_TRUE(contains(file->dag, 4, 6, 6));
+  EXPECT_FALSE(contains(file->dag, 0, 0, 0));
+  EXPECT_TRUE(has(file->metadata.at("options"), "bbox=-1,0,0,3,1,1"));
+}
+
+TEST(ConvertCli, BadInputsFailCleanlyAndLeaveNoFile) {
+  TempDir dir;
+  struct Case {
+    std::string name, content, message;
+    std::vector<std::string> extra;
+  } cases[] = {
+      {"missing.obj", "", "missing.obj", {}},
+      {"empty.obj", "", "empty.obj", {}},
+      {"nan.obj",
+       "v 0 0 0\nv nan 1 0\nv 0 0 1\nf 1 2 3\n",
+       "nan.obj:2: vertex 2 has a non-finite coordinate",
+       {}},
+      {"inf.obj",
+       "v 0 0 0\nv 1 inf 0\nv 0 0 1\nf 1 2 3\n",
+       "inf.obj:2: vertex 2 has a non-finite coordinate",
+       {}},
+      {"index.obj", "v 0 0 0\nv 1 0 0\nv 0 0 1\nf 1 2 99\n", "99", {}},
+      {"nofaces.obj", "v 0 0 0\nv 1 0 0\nv 0 0 1\n", "no faces", {}},
+      {"point.obj", "v 1 1 1\nv 1 1 1\nv 1 1 1\nf 1 2 3\n", "zero extent", {}},
+      {"garbage.ply", "this is not a ply file\n\x01\x02\x03", "garbage.ply", {}},
+      {"garbage.stl", "\x01\x02", "garbage.stl", {}},
+      {"miss.obj", kTetra, "empty", {"--bbox", "10", "10", "10", "11", "11", "11"}},
+  };
+  for (const Case& c : cases) {
+    const std::string mesh =
+        c.name == "missing.obj" ? dir.file(c.name) : dir.write(c.name, c.content);
+    const std::string out = dir.file(c.name + ".lsvdag");
+    std::vector<std::string> args = {mesh, out, "--levels", "5"};
+    args.insert(args.end(), c.extra.begin(), c.extra.end());
+    AppRun r = runApp(kConvert, args);
+    EXPECT_EQ(r.exitCode, 1) << c.name << ": " << r.err;
+    EXPECT_TRUE(has(r.err, c.message)) << c.name << ": " << r.err;
+    EXPECT_TRUE(has(r.err, "lsvdag-convert: ")) << r.err;
+    EXPECT_FALSE(fileExists(out)) << c.name;
+  }
+  // Only the inputs remain: no output, no temporary file.
+  for (const std::string& n : listDir(dir.path())) {
+    EXPECT_TRUE(n.find(".lsvdag") == std::string::npos) << "left behind: " << n;
+  }
+}
+
+TEST(ConvertCli, FailureKeepsAnExistingOutputUntouched) {
+  TempDir dir;
+  const std::string out = dir.write("keep.lsvdag", "previous contents");
+  const std::string bad = dir.write("bad.obj", "v 0 0 0\nf 1 1 7\n");
+  AppRun r = runApp(kConvert, {bad, out, "--levels", "5"});
+  EXPECT_EQ(r.exitCode, 1);
+  EXPECT_EQ(readBytes(out), "previous contents");
+}
+
+TEST(ConvertCli, UnwritableOutputDirectoryIsAnIoError) {
+  if (::geteuid() == 0) {
+    // Root ignores directory permissions; a path under a regular file can never be created.
+    TempDir dir;
+    const std::string file = dir.write("plain", "x");
+    AppRun r = runApp(kConvert, {kSample, file + "/out.lsvdag", "--levels", "5"});
+    EXPECT_EQ(r.exitCode, 1);
+    EXPECT_TRUE(has(r.err, "out.lsvdag")) << r.err;
+    return;
+  }
+  TempDir dir;
+  const std::string locked = dir.file("locked");
+  ASSERT_EQ(::mkdir(locked.c_str(), 0500), 0);
+  AppRun r = runApp(kConvert, {kSample, locked + "/out.lsvdag", "--levels", "5"});
+  EXPECT_EQ(r.exitCode, 1);
+  EXPECT_TRUE(has(r.err, "out.lsvdag")) << r.err;
+  EXPECT_TRUE(listDir(locked).empty());
+  ::chmod(locked.c_str(), 0700);
+}
+
+}  // namespace
+}  // namespace lsvdag::testing

@@ -1,0 +1,22 @@
+// Builds a small scene, writes it to memory, reads it back, and checks it.
+#include <cstdio>
+
+#include "lsvdag/build.h"
+#include "lsvdag/format.h"
+#include "lsvdag/io/mesh_io.h"
+
+int main() {
+  std::vector<std::array<uint32_t, 3>> voxels{{0, 0, 0}, {5, 6, 7}, {31, 31, 31}};
+  auto source = lsvdag::makeVoxelListSource(5, voxels);
+  if (!source) return std::fprintf(stderr, "%s\n", source.status().toString().c_str()), 1;
+  auto dag = lsvdag::buildDag(**source);
+  if (!dag) return std::fprintf(stderr, "%s\n", dag.status().toString().c_str()), 1;
+  auto bytes = lsvdag::encodeFile(*dag, {{"producer", "lsvdag-consumer"}});
+  if (!bytes) return std::fprintf(stderr, "%s\n", bytes.status().toString().c_str()), 1;
+  auto back = lsvdag::decodeFile(bytes->data(), bytes->size());
+  if (!back) return std::fprintf(stderr, "%s\n", back.status().toString().c_str()), 1;
+  const bool ok = lsvdag::voxelCount(back->dag) == 3 && lsvdag::contains(back->dag, 5, 6, 7) &&
+                  !lsvdag::contains(back->dag, 5, 6, 6) && lsvdag::io::isMeshPath("a.obj");
+  std::printf("lsvdag consumer: %s (%zu bytes)\n", ok ? "ok" : "FAILED", bytes->size());
+  return ok ? 0 : 1;
+}

@@ -1,0 +1,49 @@
+# Tests of the .lsvdag format: codecs, round trips, golden files, versioning,
+# untrusted input, the writer, and the lsvdag-info / lsvdag-validate apps.
+
+# Scenes and an independent model of the container, shared by the tests and
+# the golden-file generator. Internal headers (core/, format/) are visible.
+add_library(lsvdag_format_test_support STATIC support/scenes.cpp support/raw_file.cpp)
+target_include_directories(lsvdag_format_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}
+                                                             ${PROJECT_SOURCE_DIR}/lib/src)
+target_link_libraries(lsvdag_format_test_support PUBLIC lsvdag::lsvdag zstd::libzstd_shared
+                      PRIVATE $<BUILD_INTERFACE:lsvdag_warnings>)
+
+set(LSVDAG_GOLDEN_DIR ${PROJECT_SOURCE_DIR}/format-spec/golden)
+
+add_executable(lsvdag_format_tests codec_test.cpp roundtrip_test.cpp golden_test.cpp
+                                   compat_test.cpp reader_test.cpp writer_test.cpp)
+target_link_libraries(lsvdag_format_tests PRIVATE lsvdag_format_test_support GTest::gtest_main
+                                                  $<BUILD_INTERFACE:lsvdag_warnings>)
+target_compile_definitions(lsvdag_format_tests PRIVATE LSVDAG_GOLDEN_DIR="${LSVDAG_GOLDEN_DIR}")
+gtest_discover_tests(lsvdag_format_tests DISCOVERY_TIMEOUT 60)
+
+if(TARGET lsvdag-info AND TARGET lsvdag-validate)
+  add_executable(lsvdag_format_app_tests apps_test.cpp)
+  target_link_libraries(lsvdag_format_app_tests PRIVATE lsvdag_format_test_support
+                                                        GTest::gtest_main
+                                                        $<BUILD_INTERFACE:lsvdag_warnings>)
+  target_compile_definitions(lsvdag_format_app_tests PRIVATE
+                             LSVDAG_GOLDEN_DIR="${LSVDAG_GOLDEN_DIR}"
+                             LSVDAG_INFO_EXE="$<TARGET_FILE:lsvdag-info>"
+                             LSVDAG_VALIDATE_EXE="$<TARGET_FILE:lsvdag-validate>")
+  add_dependencies(lsvdag_format_app_tests lsvdag-info lsvdag-validate)
+  gtest_discover_tests(lsvdag_format_app_tests DISCOVERY_TIMEOUT 60)
+endif()
+
+# Remakes format-spec/golden (never run by the tests, which read the
+# committed files): cmake --build <dir> --target lsvdag-make-golden, then
+#   <dir>/tests/format/lsvdag-make-golden format-spec/golden
+add_executable(lsvdag-make-golden make_golden.cpp)
+target_link_libraries(lsvdag-make-golden PRIVATE lsvdag_format_test_support
+                                                 $<BUILD_INTERFACE:lsvdag_warnings>)
+
+# A libFuzzer target (clang only): every reading entry point on arbitrary bytes.
+option(LSVDAG_BUILD_FUZZERS "Build the libFuzzer targets (clang)" OFF)
+if(LSVDAG_BUILD_FUZZERS)
+  add_executable(lsvdag_fuzz_decode fuzz_decode.cpp)
+  target_compile_options(lsvdag_fuzz_decode PRIVATE -fsanitize=fuzzer,address,undefined)
+  target_link_options(lsvdag_fuzz_decode PRIVATE -fsanitize=fuzzer,address,undefined)
+  target_include_directories(lsvdag_fuzz_decode PRIVATE ${PROJECT_SOURCE_DIR}/lib/src)
+  target_link_libraries(lsvdag_fuzz_decode PRIVATE lsvdag::lsvdag $<BUILD_INTERFACE:lsvdag_warnings>)
+endif()

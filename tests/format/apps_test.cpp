@@ -1,0 +1,271 @@
+// lsvdag-info and lsvdag-validate, run as programs: exit codes, messages, JSON.
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cctype>
+#include <cstdlib>
+#include <fstream>
+#include <sstream>
+#include <string>
+
+#include "lsvdag/format.h"
+#include "support/scenes.h"
+
+namespace lsvdag {
+namespace {
+
+const std::string kInfo = LSVDAG_INFO_EXE;
+const std::string kValidate = LSVDAG_VALIDATE_EXE;
+const std::string kGolden = LSVDAG_GOLDEN_DIR;
+
+struct AppRun {
+  int exitCode = -1;
+  std::string out, err;
+};
+
+std::string slurp(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+std::string quote(const std::string& arg) {
+  std::string q = "'";
+  for (char c : arg) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
+  return q + "'";
+}
+
+AppRun run(const std::string& exe, const std::vector<std::string>& args) {
+  static int counter = 0;
+  const std::string base = ::testing::TempDir() + "lsvdag-app-" + std::to_string(getpid()) + "-" +
+                           std::to_string(counter++);
+  std::string cmd = quote(exe);
+  for (const std::string& a : args) cmd += " " + quote(a);
+  cmd += " >" + quote(base + ".out") + " 2>" + quote(base + ".err") + " </dev/null";
+  const int status = std::system(cmd.c_str());
+  AppRun r;
+  if (status != -1 && WIFEXITED(status)) r.exitCode = WEXITSTATUS(status);
+  r.out = slurp(base + ".out");
+  r.err = slurp(base + ".err");
+  std::remove((base + ".out").c_str());
+  std::remove((base + ".err").c_str());
+  return r;
+}
+
+bool contains(const std::string& s, const std::string& part) {
+  return s.find(part) != std::string::npos;
+}
+
+// A strict JSON syntax check (RFC 8259), enough to prove the output parses.
+class JsonChecker {
+ public:
+  explicit JsonChecker(const std::string& s) : s_(s) {}
+  bool valid() {
+    ws();
+    if (!value()) return false;
+    ws();
+    return i_ == s_.size();
+  }
+
+ private:
+  void ws() {
+    while (i_ < s_.size() && (s_[i_] == ' ' || s_[i_] == '\n' || s_[i_] == '\t' || s_[i_] == '\r'))
+      ++i_;
+  }
+  bool lit(const char* w) {
+    const std::string word = w;
+    if (s_.compare(i_, word.size(), word) != 0) return false;
+    i_ += word.size();
+    return true;
+  }
+  bool value() {
+    if (i_ >= s_.size()) return false;
+    const char c = s_[i_];
+    if (c == '{') return object();
+    if (c == '[') return array();
+    if (c == '"') return string();
+    if (c == 't') return lit("true");
+    if (c == 'f') return lit("false");
+    if (c == 'n') return lit("null");
+    return number();
+  }
+  bool object() {
+    ++i_;
+    ws();
+    if (i_ < s_.size() && s_[i_] == '}') return ++i_, true;
+    while (true) {
+      ws();
+      if (!string()) return false;
+      ws();
+      if (i_ >= s_.size() || s_[i_] != ':') return false;
+      ++i_;
+      ws();
+      if (!value()) return false;
+      ws();
+      if (i_ < s_.size() && s_[i_] == ',') {
+        ++i_;
+        continue;
+      }
+      return i_ < s_.size() && s_[i_++] == '}';
+    }
+  }
+  bool array() {
+    ++i_;
+    ws();
+    if (i_ < s_.size() && s_[i_] == ']') return ++i_, true;
+    while (true) {
+      ws();
+      if (!value()) return false;
+      ws();
+      if (i_ < s_.size() && s_[i_] == ',') {
+        ++i_;
+        continue;
+      }
+      return i_ < s_.size() && s_[i_++] == ']';
+    }
+  }
+  bool string() {
+    if (i_ >= s_.size() || s_[i_] != '"') return false;
+    ++i_;
+    while (i_ < s_.size()) {
+      const unsigned char c = static_cast<unsigned char>(s_[i_++]);
+      if (c == '"') return true;
+      if (c < 0x20) return false;
+      if (c == '\\') {
+        if (i_ >= s_.size()) return false;
+        const char e = s_[i_++];
+        if (e == 'u') {
+          for (int k = 0; k < 4; ++k) {
+            if (i_ >= s_.size() || !std::isxdigit(static_cast<unsigned char>(s_[i_++])))
+              return false;
+          }
+        } else if (!contains("\"\\/bfnrt", std::string(1, e))) {
+          return false;
+        }
+      }
+    }
+    return false;
+  }
+  bool number() {
+    const size_t start = i_;
+    if (i_ < s_.size() && s_[i_] == '-') ++i_;
+    while (i_ < s_.size() && (std::isdigit(static_cast<unsigned char>(s_[i_])) || s_[i_] == '.' ||
+                              s_[i_] == 'e' || s_[i_] == 'E' || s_[i_] == '+' || s_[i_] == '-')) {
+      ++i_;
+    }
+    return i_ > start && std::isdigit(static_cast<unsigned char>(s_[i_ - 1]));
+  }
+  const std::string& s_;
+  size_t i_ = 0;
+};
+
+const std::string kFew = kGolden + "/v1.0/few_voxels_l5.lsvdag";
+
+TEST(InfoApp, PrintsASummary) {
+  const AppRun r = run(kInfo, {kFew});
+  EXPECT_EQ(r.exitCode, 0) << r.err;
+  EXPECT_TRUE(contains(r.out, "format      1.0")) << r.out;
+  EXPECT_TRUE(contains(r.out, "levels      5")) << r.out;
+  EXPECT_TRUE(contains(r.out, "voxels      7")) << r.out;
+  EXPECT_TRUE(contains(r.out, "NODE")) << r.out;
+  EXPECT_TRUE(contains(r.out, "producer = ")) << r.out;
+  EXPECT_TRUE(r.err.empty()) << r.err;
+}
+
+TEST(InfoApp, PrintsJson) {
+  const AppRun r = run(kInfo, {kFew, "--json"});
+  ASSERT_EQ(r.exitCode, 0) << r.err;
+  EXPECT_TRUE(JsonChecker(r.out).valid()) << r.out;
+  for (const char* key :
+       {"\"format_version\": \"1.0\"", "\"levels\": 5", "\"voxels\": 7",
+        "\"nodes\": ", "\"nodes_per_height\": [0, 0, ", "\"bytes_svdag\": ", "\"bytes_paper\": ",
+        "\"file_bytes\": ", "\"grid\": {\"origin\": [-1.5, 2, 0.25], \"voxel_size\": 0.125}",
+        "\"metadata\": {", "\"producer\": ", "\"sections\": ["}) {
+    EXPECT_TRUE(contains(r.out, key)) << key << " missing in " << r.out;
+  }
+}
+
+TEST(InfoApp, JsonEscapesMetadata) {
+  const std::string path = ::testing::TempDir() + "lsvdag-info-escape.lsvdag";
+  const Dag dag = test::dagFromVoxels(3, {{1, 2, 3}});
+  ASSERT_TRUE(writeFile(path, dag, {{"we\"ird", "a\\b\nc\td\x01 \xC3\xBC"}}).isOk());
+  const AppRun r = run(kInfo, {path, "--json"});
+  std::remove(path.c_str());
+  ASSERT_EQ(r.exitCode, 0) << r.err;
+  EXPECT_TRUE(JsonChecker(r.out).valid()) << r.out;
+  EXPECT_TRUE(contains(r.out, "\"we\\\"ird\": \"a\\\\b\\nc\\td\\u0001 \xC3\xBC\"")) << r.out;
+  EXPECT_TRUE(contains(r.out, "\"nodes_per_height\": [0, 0, 1, 1]")) << r.out;
+}
+
+TEST(InfoApp, FailsOnBadFiles) {
+  AppRun r = run(kInfo, {kGolden + "/invalid/bad_child_pointer.lsvdag"});
+  EXPECT_EQ(r.exitCode, 1);
+  EXPECT_TRUE(contains(r.err, "does not point at a height-")) << r.err;
+  EXPECT_TRUE(r.out.empty());
+  r = run(kInfo, {"/nonexistent.lsvdag"});
+  EXPECT_EQ(r.exitCode, 1);
+  EXPECT_TRUE(contains(r.err, "/nonexistent.lsvdag: cannot open")) << r.err;
+}
+
+TEST(InfoApp, UsageErrorsExitWith2) {
+  EXPECT_EQ(run(kInfo, {}).exitCode, 2);
+  const AppRun r = run(kInfo, {kFew, "--no-such-flag"});
+  EXPECT_EQ(r.exitCode, 2);
+  EXPECT_FALSE(r.err.empty());
+  EXPECT_EQ(run(kInfo, {kFew, kFew}).exitCode, 2);
+}
+
+TEST(InfoApp, HelpAndVersion) {
+  AppRun r = run(kInfo, {"--help"});
+  EXPECT_EQ(r.exitCode, 0);
+  EXPECT_TRUE(contains(r.out, "--json")) << r.out;
+  r = run(kInfo, {"--version"});
+  EXPECT_EQ(r.exitCode, 0);
+  EXPECT_TRUE(contains(r.out, "lsvdag-info")) << r.out;
+  EXPECT_TRUE(contains(r.out, "format 1.0")) << r.out;
+}
+
+TEST(ValidateApp, ValidFilesExitWith0) {
+  AppRun r = run(kValidate, {kFew});
+  EXPECT_EQ(r.exitCode, 0) << r.err;
+  EXPECT_TRUE(contains(r.out, kFew + ": valid (header and table of contents")) << r.out;
+  r = run(kValidate, {kFew, "--full"});
+  EXPECT_EQ(r.exitCode, 0) << r.err;
+  EXPECT_TRUE(contains(r.out, kFew + ": valid (full check")) << r.out;
+  EXPECT_TRUE(contains(r.out, "7 voxels")) << r.out;
+}
+
+TEST(ValidateApp, InvalidFilesExitWith1AndNameTheCheck) {
+  const std::string bad = kGolden + "/invalid/section_checksum.lsvdag";
+  // The header alone is intact; only --full finds the damaged section.
+  EXPECT_EQ(run(kValidate, {bad}).exitCode, 0);
+  AppRun r = run(kValidate, {bad, "--full"});
+  EXPECT_EQ(r.exitCode, 1);
+  EXPECT_TRUE(contains(r.err, "NODE section: checksum mismatch")) << r.err;
+  EXPECT_TRUE(contains(r.err, "at byte") || contains(r.err, "over bytes")) << r.err;
+  r = run(kValidate, {kGolden + "/invalid/bad_magic.lsvdag"});
+  EXPECT_EQ(r.exitCode, 1);
+  EXPECT_TRUE(contains(r.err, "bad magic")) << r.err;
+  r = run(kValidate, {kGolden + "/invalid/non_canonical_order.lsvdag", "--full"});
+  EXPECT_EQ(r.exitCode, 1);
+  EXPECT_TRUE(contains(r.err, "canonical order")) << r.err;
+  EXPECT_TRUE(r.out.empty()) << r.out;
+}
+
+TEST(ValidateApp, UnreadableFilesAndUsageErrorsExitWith2) {
+  AppRun r = run(kValidate, {"/nonexistent.lsvdag"});
+  EXPECT_EQ(r.exitCode, 2);
+  EXPECT_TRUE(contains(r.err, "cannot open")) << r.err;
+  EXPECT_EQ(run(kValidate, {::testing::TempDir()}).exitCode, 2);
+  EXPECT_EQ(run(kValidate, {}).exitCode, 2);
+  EXPECT_EQ(run(kValidate, {kFew, "--bogus"}).exitCode, 2);
+  r = run(kValidate, {"--version"});
+  EXPECT_EQ(r.exitCode, 0);
+  EXPECT_TRUE(contains(r.out, "format 1.0")) << r.out;
+  EXPECT_EQ(run(kValidate, {"--help"}).exitCode, 0);
+}
+
+}  // namespace
+}  // namespace lsvdag

@@ -1,0 +1,240 @@
+// The committed golden files of format-spec/golden/: valid ones decode to the
+// voxels their sidecar lists; every truncated prefix and every single-bit flip
+// of them is rejected; invalid ones fail with the error their sidecar names.
+#include <gtest/gtest.h>
+#include <zstd.h>
+
+#include <dirent.h>
+#include <algorithm>
+#include <cinttypes>
+#include <cstdio>
+#include <fstream>
+#include <map>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "lsvdag/format.h"
+#include "support/expect.h"
+#include "support/raw_file.h"
+#include "support/scenes.h"
+
+namespace lsvdag {
+namespace {
+
+const std::string kGoldenDir = LSVDAG_GOLDEN_DIR;
+
+// Names (without extension) of the .lsvdag files in a golden folder.
+std::vector<std::string> goldenNames(const std::string& sub) {
+  std::vector<std::string> names;
+  if (DIR* d = opendir((kGoldenDir + "/" + sub).c_str())) {
+    while (dirent* e = readdir(d)) {
+      const std::string n = e->d_name;
+      const std::string ext = ".lsvdag";
+      if (n.size() > ext.size() && n.compare(n.size() - ext.size(), ext.size(), ext) == 0) {
+        names.push_back(n.substr(0, n.size() - ext.size()));
+      }
+    }
+    closedir(d);
+  }
+  std::sort(names.begin(), names.end());
+  return names;
+}
+
+// A sidecar: "key rest-of-line" lines; '#' starts a comment line.
+std::multimap<std::string, std::string> readSidecar(const std::string& path) {
+  std::multimap<std::string, std::string> out;
+  std::ifstream in(path);
+  std::string line;
+  while (std::getline(in, line)) {
+    if (line.empty() || line[0] == '#') continue;
+    const size_t sp = line.find(' ');
+    out.emplace(line.substr(0, sp), sp == std::string::npos ? "" : line.substr(sp + 1));
+  }
+  return out;
+}
+
+std::string one(const std::multimap<std::string, std::string>& m, const std::string& key) {
+  auto it = m.find(key);
+  return it == m.end() ? std::string() : it->second;
+}
+
+TEST(Golden, FoldersAreNotEmpty) {
+  EXPECT_GE(goldenNames("v1.0").size(), 4u) << kGoldenDir;
+  EXPECT_GE(goldenNames("invalid").size(), 10u) << kGoldenDir;
+}
+
+class ValidGolden : public ::testing::TestWithParam<std::string> {
+ protected:
+  std::string path() const { return kGoldenDir + "/v1.0/" + GetParam() + ".lsvdag"; }
+  std::multimap<std::string, std::string> sidecar() const {
+    return readSidecar(kGoldenDir + "/v1.0/" + GetParam() + ".txt");
+  }
+};
+
+TEST_P(ValidGolden, DecodesToTheExpectedVoxels) {
+  const auto expect = sidecar();
+  ASSERT_FALSE(expect.empty()) << "missing sidecar for " << GetParam();
+  auto file = readFile(path());
+  ASSERT_TRUE(file) << file.status().toString();
+  const Dag& dag = file->dag;
+  EXPECT_EQ(std::to_string(dag.levels), one(expect, "levels"));
+  const std::vector<test::Voxel> voxels = test::sortedVoxels(dag);
+  EXPECT_EQ(std::to_string(voxels.size()), one(expect, "voxels"));
+  EXPECT_EQ(std::to_string(file->info.voxelCount), one(expect, "voxels"));
+  char hash[24];
+  std::snprintf(hash, sizeof hash, "%016" PRIx64, test::coordinateHash(voxels));
+  EXPECT_EQ(hash, one(expect, "coords_xxh64"));
+  EXPECT_EQ(std::to_string(file->info.fileBytes), one(expect, "file_bytes"));
+  const SectionInfo* node = file->info.section("NODE");
+  ASSERT_NE(node, nullptr);
+  EXPECT_EQ(node->compression == 1 ? "zstd" : "raw", one(expect, "compression"));
+
+  std::vector<test::Voxel> listed;
+  auto range = expect.equal_range("voxel");
+  for (auto it = range.first; it != range.second; ++it) {
+    std::istringstream s(it->second);
+    test::Voxel v{};
+    s >> v[0] >> v[1] >> v[2];
+    listed.push_back(v);
+  }
+  if (!listed.empty()) {
+    EXPECT_EQ(listed, voxels);
+  }
+
+  range = expect.equal_range("nodes");
+  for (auto it = range.first; it != range.second; ++it) {
+    std::istringstream s(it->second);
+    int h = 0;
+    uint32_t n = 0;
+    s >> h >> n;
+    EXPECT_EQ(dag.nodeCount(h), n) << "height " << h;
+  }
+  Metadata meta;
+  range = expect.equal_range("metadata");
+  for (auto it = range.first; it != range.second; ++it) {
+    const size_t eq = it->second.find('=');
+    meta.emplace(it->second.substr(0, eq), it->second.substr(eq + 1));
+  }
+  EXPECT_EQ(file->metadata, meta);
+
+  auto report = validateFile(path(), true);
+  EXPECT_TRUE(report) << report.status().toString();
+  auto quick = validateFile(path(), false);
+  EXPECT_TRUE(quick) << quick.status().toString();
+  auto info = readFileInfo(path());
+  ASSERT_TRUE(info) << info.status().toString();
+  EXPECT_EQ(info->voxelCount, voxels.size());
+}
+
+TEST_P(ValidGolden, ReencodesToTheSameBytes) {
+  const std::vector<uint8_t> bytes = test::readBytes(path());
+  auto file = decodeFile(bytes.data(), bytes.size());
+  ASSERT_TRUE(file) << file.status().toString();
+  // Sections this writer does not know are not carried over on rewrite.
+  bool unknownSections = false;
+  for (const SectionInfo& s : file->info.sections) unknownSections |= !s.known;
+  WriteOptions options;
+  bool sameZstd = true;
+  if (file->info.section("NODE")->compression == 1) {
+    options.nodeCompression = SectionCompression::kZstd;
+    options.zstdLevel = 19;
+    // Frames are only byte-stable for the zstd version that made the file.
+    sameZstd = one(sidecar(), "zstd_version") == std::to_string(ZSTD_versionNumber());
+  }
+  auto again = encodeFile(file->dag, file->metadata, options);
+  ASSERT_TRUE(again) << again.status().toString();
+  if (!unknownSections && sameZstd) {
+    EXPECT_EQ(*again, bytes);
+  }
+  auto back = decodeFile(again->data(), again->size());
+  ASSERT_TRUE(back) << back.status().toString();
+  EXPECT_EQ(back->dag.leaves, file->dag.leaves);
+  ASSERT_EQ(back->dag.interior.size(), file->dag.interior.size());
+  for (size_t i = 0; i < back->dag.interior.size(); ++i) {
+    EXPECT_EQ(back->dag.interior[i].masks, file->dag.interior[i].masks);
+    EXPECT_EQ(back->dag.interior[i].children, file->dag.interior[i].children);
+  }
+  EXPECT_EQ(back->metadata, file->metadata);
+  for (const SectionInfo& s : back->info.sections) EXPECT_TRUE(s.known) << s.tag;
+  if (unknownSections) {
+    EXPECT_LT(again->size(), bytes.size());
+  }
+}
+
+TEST_P(ValidGolden, EveryTruncatedPrefixIsRejected) {
+  const std::vector<uint8_t> bytes = test::readBytes(path());
+  ASSERT_FALSE(bytes.empty());
+  for (size_t n = 0; n < bytes.size(); ++n) {
+    const std::vector<uint8_t> prefix(bytes.begin(), bytes.begin() + static_cast<ptrdiff_t>(n));
+    auto read = decodeFile(prefix.data(), prefix.size(), "prefix");
+    ASSERT_FALSE(read) << "prefix of " << n << " bytes was accepted";
+    ASSERT_NE(read.status().code(), StatusCode::kInternal) << read.status().message();
+    auto full = validateEncodedFile(prefix.data(), prefix.size(), true, "prefix");
+    ASSERT_FALSE(full) << "prefix of " << n << " bytes passed full validation";
+    auto quick = validateEncodedFile(prefix.data(), prefix.size(), false, "prefix");
+    ASSERT_FALSE(quick) << "prefix of " << n << " bytes passed header validation";
+    ASSERT_FALSE(decodeFileInfo(prefix.data(), prefix.size(), "prefix"));
+    if (n >= 8) {
+      ASSERT_EQ(full.status().code(), StatusCode::kCorruptFile) << full.status().message();
+    }
+  }
+}
+
+TEST_P(ValidGolden, EverySingleBitFlipIsDetected) {
+  std::vector<uint8_t> bytes = test::readBytes(path());
+  ASSERT_FALSE(bytes.empty());
+  for (size_t i = 0; i < bytes.size(); ++i) {
+    for (int bit = 0; bit < 8; ++bit) {
+      bytes[i] = static_cast<uint8_t>(bytes[i] ^ (1u << bit));
+      auto full = validateEncodedFile(bytes.data(), bytes.size(), true, "flipped");
+      ASSERT_FALSE(full) << "flip of bit " << bit << " of byte " << i << " went undetected";
+      ASSERT_NE(full.status().code(), StatusCode::kInternal) << full.status().message();
+      auto read = decodeFile(bytes.data(), bytes.size(), "flipped");
+      ASSERT_FALSE(read) << "flip of bit " << bit << " of byte " << i << " was read";
+      bytes[i] = static_cast<uint8_t>(bytes[i] ^ (1u << bit));
+    }
+  }
+}
+
+std::string paramName(const ::testing::TestParamInfo<std::string>& info) { return info.param; }
+
+INSTANTIATE_TEST_SUITE_P(V1_0, ValidGolden, ::testing::ValuesIn(goldenNames("v1.0")), paramName);
+
+class InvalidGolden : public ::testing::TestWithParam<std::string> {};
+
+TEST_P(InvalidGolden, FailsWithTheDocumentedError) {
+  const std::string base = kGoldenDir + "/invalid/" + GetParam();
+  const auto expect = readSidecar(base + ".txt");
+  ASSERT_FALSE(expect.empty()) << "missing sidecar for " << GetParam();
+  const std::string codeName = one(expect, "code");
+  const std::string message = one(expect, "message");
+  const std::string rejectedBy = one(expect, "rejected_by");
+  StatusCode code = StatusCode::kInternal;
+  for (StatusCode c : {StatusCode::kCorruptFile, StatusCode::kUnsupportedFormat}) {
+    if (codeName == statusCodeName(c)) code = c;
+  }
+  ASSERT_NE(code, StatusCode::kInternal) << "unknown code '" << codeName << "'";
+  const std::string path = base + ".lsvdag";
+
+  auto check = [&](const std::string& stage, const Status& st) {
+    if (rejectedBy.find(stage) != std::string::npos) {
+      EXPECT_TRUE(test::failsWith(st, code, message)) << stage;
+      EXPECT_EQ(st.message().rfind(path, 0), 0u)
+          << "message should start with the file name: " << st.message();
+    } else {
+      EXPECT_TRUE(st.isOk()) << stage << ": " << st.toString();
+    }
+  };
+  check("header", test::statusOf(validateFile(path, false)));
+  check("read", test::statusOf(readFile(path)));
+  check("full", test::statusOf(validateFile(path, true)));
+  EXPECT_NE(rejectedBy.find("full"), std::string::npos)
+      << "full validation rejects every invalid file";
+}
+
+INSTANTIATE_TEST_SUITE_P(Invalid, InvalidGolden, ::testing::ValuesIn(goldenNames("invalid")),
+                         paramName);
+
+}  // namespace
+}  // namespace lsvdag

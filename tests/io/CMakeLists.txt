@@ -1,0 +1,7 @@
+find_package(draco REQUIRED)
+add_executable(lsvdag_io_tests mesh_io_test.cpp sample_mesh_test.cpp)
+target_link_libraries(lsvdag_io_tests PRIVATE lsvdag_test_support lsvdag::io lsvdag::lsvdag draco::draco
+                      GTest::gtest_main $<BUILD_INTERFACE:lsvdag_warnings>)
+target_include_directories(lsvdag_io_tests PRIVATE ${PROJECT_SOURCE_DIR}/lib/src)
+target_compile_definitions(lsvdag_io_tests PRIVATE LSVDAG_TEST_DATA_DIR="${PROJECT_SOURCE_DIR}/tests/data")
+gtest_discover_tests(lsvdag_io_tests TEST_PREFIX "io." DISCOVERY_TIMEOUT 60)

@@ -1,0 +1,10 @@
+# Helpers shared by the test suites: an independent brute-force voxelizer,
+# voxel-set and Dag comparison, deterministic random numbers, temp dirs.
+add_library(lsvdag_test_support STATIC reference_voxelizer.cpp test_support.cpp run_app.cpp)
+target_include_directories(lsvdag_test_support PUBLIC ${PROJECT_SOURCE_DIR}/tests
+                                                      ${PROJECT_SOURCE_DIR}/lib/src)
+target_link_libraries(lsvdag_test_support PUBLIC lsvdag::lsvdag GTest::gmock GTest::gtest
+                      PRIVATE $<BUILD_INTERFACE:lsvdag_warnings>)
+# The brute-force reference visits every voxel for every triangle; keep it
+# fast in Debug and sanitizer builds too.
+set_source_files_properties(reference_voxelizer.cpp PROPERTIES COMPILE_OPTIONS -O2)

@@ -1,0 +1,171 @@
+#include "support/test_support.h"
+
+#include <stdlib.h>
+
+#include <algorithm>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+namespace lsvdag::testing {
+
+uint64_t morton(uint32_t x, uint32_t y, uint32_t z) {
+  uint64_t m = 0;
+  for (int b = 0; b < 21; ++b) {
+    m |= uint64_t{x >> b & 1} << (3 * b);
+    m |= uint64_t{y >> b & 1} << (3 * b + 1);
+    m |= uint64_t{z >> b & 1} << (3 * b + 2);
+  }
+  return m;
+}
+
+Voxel unmorton(uint64_t code) {
+  Voxel v{0, 0, 0};
+  for (int b = 0; b < 21; ++b) {
+    for (int k = 0; k < 3; ++k)
+      v[static_cast<size_t>(k)] |= static_cast<uint32_t>(code >> (3 * b + k) & 1) << b;
+  }
+  return v;
+}
+
+std::vector<uint64_t> sortedMorton(const std::vector<Voxel>& voxels) {
+  std::vector<uint64_t> m;
+  m.reserve(voxels.size());
+  for (const Voxel& v : voxels) m.push_back(morton(v[0], v[1], v[2]));
+  std::sort(m.begin(), m.end());
+  m.erase(std::unique(m.begin(), m.end()), m.end());
+  return m;
+}
+
+std::vector<uint64_t> visitedMorton(const Dag& dag) {
+  std::vector<uint64_t> out;
+  forEachVoxel(dag, [&](uint32_t x, uint32_t y, uint32_t z) { out.push_back(morton(x, y, z)); });
+  return out;
+}
+
+namespace {
+
+std::string describe(uint64_t code) {
+  const Voxel v = unmorton(code);
+  return "(" + std::to_string(v[0]) + "," + std::to_string(v[1]) + "," + std::to_string(v[2]) + ")";
+}
+
+}  // namespace
+
+::testing::AssertionResult sameVoxels(const std::vector<uint64_t>& expected,
+                                      const std::vector<uint64_t>& actual) {
+  if (expected == actual) return ::testing::AssertionSuccess();
+  std::vector<uint64_t> missing, extra;
+  std::set_difference(expected.begin(), expected.end(), actual.begin(), actual.end(),
+                      std::back_inserter(missing));
+  std::set_difference(actual.begin(), actual.end(), expected.begin(), expected.end(),
+                      std::back_inserter(extra));
+  std::ostringstream os;
+  os << "expected " << expected.size() << " voxels, got " << actual.size();
+  if (missing.empty() && extra.empty()) os << " (same set, different order or duplicates)";
+  os << "; missing " << missing.size() << ":";
+  for (size_t i = 0; i < std::min<size_t>(missing.size(), 8); ++i)
+    os << " " << describe(missing[i]);
+  os << "; extra " << extra.size() << ":";
+  for (size_t i = 0; i < std::min<size_t>(extra.size(), 8); ++i) os << " " << describe(extra[i]);
+  return ::testing::AssertionFailure() << os.str();
+}
+
+::testing::AssertionResult identicalDags(const Dag& a, const Dag& b) {
+  if (a.levels != b.levels)
+    return ::testing::AssertionFailure() << "levels " << a.levels << " vs " << b.levels;
+  for (int k = 0; k < 3; ++k) {
+    if (a.transform.origin[k] != b.transform.origin[k])
+      return ::testing::AssertionFailure() << "origin differs";
+  }
+  if (a.transform.voxelSize != b.transform.voxelSize)
+    return ::testing::AssertionFailure() << "voxel size differs";
+  if (a.leaves != b.leaves) {
+    return ::testing::AssertionFailure()
+           << "leaves differ (" << a.leaves.size() << " vs " << b.leaves.size() << ")";
+  }
+  if (a.interior.size() != b.interior.size())
+    return ::testing::AssertionFailure() << "interior height count differs";
+  for (size_t i = 0; i < a.interior.size(); ++i) {
+    const InteriorLevel& x = a.interior[i];
+    const InteriorLevel& y = b.interior[i];
+    if (x.masks != y.masks || x.firstChild != y.firstChild || x.children != y.children) {
+      return ::testing::AssertionFailure() << "height " << i + 3 << " differs (" << x.nodeCount()
+                                           << " vs " << y.nodeCount() << " nodes)";
+    }
+  }
+  return ::testing::AssertionSuccess();
+}
+
+uint64_t Rng::next() {
+  uint64_t z = (state_ += 0x9e3779b97f4a7c15ULL);
+  z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
+  z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
+  return z ^ (z >> 31);
+}
+
+uint32_t Rng::below(uint32_t n) { return static_cast<uint32_t>(next() % n); }
+
+double Rng::uniform(double lo, double hi) {
+  return lo + (hi - lo) * (static_cast<double>(next() >> 11) * 0x1.0p-53);
+}
+
+Dag buildFromVoxels(int levels, const std::vector<Voxel>& voxels, const BuildOptions& options) {
+  auto source = makeVoxelListSource(levels, voxels);
+  EXPECT_TRUE(source.isOk()) << source.status().toString();
+  if (!source.isOk()) return Dag{};
+  auto dag = buildDag(**source, options);
+  EXPECT_TRUE(dag.isOk()) << dag.status().toString();
+  return dag.isOk() ? std::move(dag).value() : Dag{};
+}
+
+Dag buildFromMesh(const TriangleMesh& mesh, int levels, const MeshFit& fit,
+                  const BuildOptions& options) {
+  auto source = makeMeshSource(mesh, levels, fit);
+  EXPECT_TRUE(source.isOk()) << source.status().toString();
+  if (!source.isOk()) return Dag{};
+  auto dag = buildDag(**source, options);
+  EXPECT_TRUE(dag.isOk()) << dag.status().toString();
+  return dag.isOk() ? std::move(dag).value() : Dag{};
+}
+
+MeshFit cubeFit(double lo, double hi) {
+  MeshFit fit;
+  fit.useBox = true;
+  for (int k = 0; k < 3; ++k) {
+    fit.boxMin[k] = lo;
+    fit.boxMax[k] = hi;
+  }
+  return fit;
+}
+
+void addTriangle(TriangleMesh& mesh, const std::array<double, 9>& v) {
+  const uint32_t base = static_cast<uint32_t>(mesh.vertexCount());
+  for (double c : v) mesh.positions.push_back(static_cast<float>(c));
+  for (uint32_t i = 0; i < 3; ++i) mesh.indices.push_back(base + i);
+}
+
+TempDir::TempDir() {
+  std::string pattern = (std::filesystem::temp_directory_path() / "lsvdag-test-XXXXXX").string();
+  if (mkdtemp(pattern.data()) == nullptr) {
+    ADD_FAILURE() << "mkdtemp failed for " << pattern;
+  }
+  path_ = pattern;
+}
+
+TempDir::~TempDir() {
+  std::error_code ec;
+  std::filesystem::remove_all(path_, ec);
+}
+
+std::string TempDir::file(const std::string& name) const { return path_ + "/" + name; }
+
+std::string TempDir::write(const std::string& name, const std::string& bytes) const {
+  const std::string p = file(name);
+  std::ofstream out(p, std::ios::binary);
+  out.write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
+  EXPECT_TRUE(out.good()) << "cannot write " << p;
+  return p;
+}
+
+}  // namespace lsvdag::testing

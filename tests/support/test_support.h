@@ -1,0 +1,82 @@
+// Shared helpers for the liblsvdag test suites.
+#pragma once
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <array>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "lsvdag/build.h"
+#include "lsvdag/dag.h"
+#include "lsvdag/mesh.h"
+
+namespace lsvdag::testing {
+
+using Voxel = std::array<uint32_t, 3>;
+
+/// Morton code with x in the lowest bit of each triple, bit by bit (written
+/// apart from the library's own encoder).
+uint64_t morton(uint32_t x, uint32_t y, uint32_t z);
+Voxel unmorton(uint64_t code);
+
+/// Morton codes of `voxels`, sorted, without duplicates.
+std::vector<uint64_t> sortedMorton(const std::vector<Voxel>& voxels);
+
+/// The Morton codes forEachVoxel() visits, in visit order.
+std::vector<uint64_t> visitedMorton(const Dag& dag);
+
+/// Equal sets of Morton codes; on failure, lists the first differences as coordinates.
+::testing::AssertionResult sameVoxels(const std::vector<uint64_t>& expected,
+                                      const std::vector<uint64_t>& actual);
+
+/// Every array of the two Dags equal (levels, transform, leaves, interior).
+::testing::AssertionResult identicalDags(const Dag& a, const Dag& b);
+
+/// A deterministic generator (splitmix64), the same on every platform.
+class Rng {
+ public:
+  explicit Rng(uint64_t seed) : state_(seed) {}
+  uint64_t next();
+  /// Uniform in [0, n), n > 0.
+  uint32_t below(uint32_t n);
+  /// Uniform in [lo, hi).
+  double uniform(double lo, double hi);
+
+ private:
+  uint64_t state_;
+};
+
+/// Builds a Dag from a voxel list; fails the test on error.
+Dag buildFromVoxels(int levels, const std::vector<Voxel>& voxels, const BuildOptions& options = {});
+
+/// Builds a Dag from a mesh; fails the test on error.
+Dag buildFromMesh(const TriangleMesh& mesh, int levels, const MeshFit& fit,
+                  const BuildOptions& options = {});
+
+/// A fit onto the world box [lo, hi]^3.
+MeshFit cubeFit(double lo, double hi);
+
+/// Appends a triangle with its own three vertices.
+void addTriangle(TriangleMesh& mesh, const std::array<double, 9>& v);
+
+/// A fresh directory under the system temp dir, removed with its contents.
+class TempDir {
+ public:
+  TempDir();
+  ~TempDir();
+  TempDir(const TempDir&) = delete;
+  TempDir& operator=(const TempDir&) = delete;
+  const std::string& path() const { return path_; }
+  /// path()/name
+  std::string file(const std::string& name) const;
+  /// Writes `bytes` to path()/name and returns the path.
+  std::string write(const std::string& name, const std::string& bytes) const;
+
+ private:
+  std::string path_;
+};
+
+}  // namespace lsvdag::testing
