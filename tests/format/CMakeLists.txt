@@ -20,7 +20,7 @@ gtest_discover_tests(lsvdag_format_tests DISCOVERY_TIMEOUT 60)
 
 if(TARGET lsvdag-info AND TARGET lsvdag-validate)
   add_executable(lsvdag_format_app_tests apps_test.cpp)
-  target_link_libraries(lsvdag_format_app_tests PRIVATE lsvdag_format_test_support
+  target_link_libraries(lsvdag_format_app_tests PRIVATE lsvdag_format_test_support lsvdag_test_support
                                                         GTest::gtest_main
                                                         $<BUILD_INTERFACE:lsvdag_warnings>)
   target_compile_definitions(lsvdag_format_app_tests PRIVATE

@@ -10,6 +10,7 @@
 #include <string>
 
 #include "lsvdag/format.h"
+#include "support/run_app.h"
 #include "support/scenes.h"
 
 namespace lsvdag {
@@ -19,39 +20,10 @@ const std::string kInfo = LSVDAG_INFO_EXE;
 const std::string kValidate = LSVDAG_VALIDATE_EXE;
 const std::string kGolden = LSVDAG_GOLDEN_DIR;
 
-struct AppRun {
-  int exitCode = -1;
-  std::string out, err;
-};
-
-std::string slurp(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
-std::string quote(const std::string& arg) {
-  std::string q = "'";
-  for (char c : arg) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
-  return q + "'";
-}
+using testing::AppRun;
 
 AppRun run(const std::string& exe, const std::vector<std::string>& args) {
-  static int counter = 0;
-  const std::string base = ::testing::TempDir() + "lsvdag-app-" + std::to_string(getpid()) + "-" +
-                           std::to_string(counter++);
-  std::string cmd = quote(exe);
-  for (const std::string& a : args) cmd += " " + quote(a);
-  cmd += " >" + quote(base + ".out") + " 2>" + quote(base + ".err") + " </dev/null";
-  const int status = std::system(cmd.c_str());
-  AppRun r;
-  if (status != -1 && WIFEXITED(status)) r.exitCode = WEXITSTATUS(status);
-  r.out = slurp(base + ".out");
-  r.err = slurp(base + ".err");
-  std::remove((base + ".out").c_str());
-  std::remove((base + ".err").c_str());
-  return r;
+  return testing::runApp(exe, args);
 }
 
 bool contains(const std::string& s, const std::string& part) {
