@@ -90,6 +90,7 @@ int main(int argc, char** argv) {
 
   const auto t0 = Clock::now();
   app::ProgressBar bar(!quiet);
+  bar.update(Progress{"read", 0, 0});
   Result<TriangleMesh> mesh = io::readMesh(input);
   if (!mesh) return app::fail(program, mesh.status());
   const auto t1 = Clock::now();
