@@ -483,3 +483,47 @@ TEST(DagSizes, FullCube) {
 
 }  // namespace
 }  // namespace lsvdag
+
+namespace lsvdag::testing {
+namespace {
+
+// Max-pooling reference: the set of cells (v >> h) over all voxels.
+std::vector<uint64_t> pooled(const std::vector<Voxel>& voxels, int h) {
+  std::vector<Voxel> cells;
+  for (const Voxel& v : voxels) cells.push_back({v[0] >> h, v[1] >> h, v[2] >> h});
+  return sortedMorton(cells);
+}
+
+TEST(Coarsen, EqualsMaxPoolingAtEveryHeight) {
+  Rng rng(77);
+  for (int levels : {3, 4, 6, 8}) {
+    std::vector<Voxel> voxels;
+    const uint32_t side = 1u << levels;
+    for (int i = 0; i < 300; ++i)
+      voxels.push_back({rng.below(side), rng.below(side), rng.below(side)});
+    voxels.push_back({side - 1, side - 1, side - 1});
+    Dag dag = buildFromVoxels(levels, voxels);
+    dag.transform.voxelSize = 0.5;
+    dag.transform.origin[1] = -3.0;
+    for (int h = 0; h <= levels; ++h) {
+      Result<Dag> coarse = coarsen(dag, h);
+      ASSERT_TRUE(coarse.isOk()) << coarse.status().toString();
+      EXPECT_EQ(coarse->levels, std::max(levels - h, kMinLevels)) << "L=" << levels << " h=" << h;
+      EXPECT_TRUE(isCanonical(*coarse)) << "L=" << levels << " h=" << h;
+      EXPECT_TRUE(sameVoxels(pooled(voxels, h), visitedMorton(*coarse)))
+          << "L=" << levels << " h=" << h;
+      EXPECT_EQ(coarse->transform.voxelSize, 0.5 * static_cast<double>(1u << h));
+      EXPECT_EQ(coarse->transform.origin[1], -3.0);
+    }
+  }
+}
+
+TEST(Coarsen, RejectsBadHeights) {
+  const Dag dag = buildFromVoxels(5, {{1, 2, 3}});
+  EXPECT_EQ(coarsen(dag, -1).status().code(), StatusCode::kInvalidArgument);
+  EXPECT_EQ(coarsen(dag, 6).status().code(), StatusCode::kInvalidArgument);
+  EXPECT_EQ(coarsen(Dag{}, 0).status().code(), StatusCode::kInvalidInput);
+}
+
+}  // namespace
+}  // namespace lsvdag::testing

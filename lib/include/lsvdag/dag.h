@@ -84,6 +84,13 @@ Dag reduce(const Dag& dag);
 /// Whether `dag` is already canonical (reduced and in first-visit order).
 bool isCanonical(const Dag& dag);
 
+/// The scene at a coarser level of detail: every node of height `height` in
+/// `dag` becomes one voxel (solid where anything below it is set). The result
+/// has max(levels - height, kMinLevels) levels, the same origin and a voxel
+/// size 2^height times larger; it is canonical. Fails with kInvalidArgument
+/// when height is outside [0, levels] or the Dag is empty or malformed.
+Result<Dag> coarsen(const Dag& dag, int height);
+
 /// Sizes of a Dag in the two accountings of DESIGN.md §6.
 struct DagSizes {
   uint64_t svdagWords = 0;  // the svdag layout: header + one word per child; 2 words per leaf

@@ -290,6 +290,63 @@ bool isCanonical(const Dag& dag) {
   return true;
 }
 
+Result<Dag> coarsen(const Dag& dag, int height) {
+  LSVDAG_RETURN_IF_ERROR(checkStructure(dag));
+  if (dag.empty()) return invalidArgument("cannot coarsen an empty Dag");
+  if (height < 0 || height > dag.levels) {
+    return invalidArgument("level of detail " + std::to_string(height) + " outside [0, " +
+                           std::to_string(dag.levels) + "]");
+  }
+  if (height == 0) return dag;
+  const int L = dag.levels;
+  // Occupancy word of an interior node at old height h + 2: bit 8*i + j is set when the
+  // height-h cell j of block i exists (the new leaf word).
+  auto occupancy = [&](int oldHeight, uint32_t node) -> uint64_t {
+    const InteriorLevel& l = dag.level(oldHeight);
+    uint64_t word = 0;
+    uint32_t c = l.firstChild[node];
+    for (int i = 0; i < 8; ++i) {
+      if (!(l.masks[node] >> i & 1)) continue;
+      const uint32_t child = l.children[c++];
+      uint64_t cells;
+      if (oldHeight - 1 == kLeafHeight) {  // height == 1: the child's non-empty 2^3 blocks
+        const uint64_t w = dag.leaves[child];
+        cells = 0;
+        for (int b = 0; b < 8; ++b) cells |= static_cast<uint64_t>((w >> (8 * b) & 0xff) != 0) << b;
+      } else {
+        cells = dag.level(oldHeight - 1).masks[child];
+      }
+      word |= cells << (8 * i);
+    }
+    return word;
+  };
+  Dag out;
+  out.transform = dag.transform;
+  out.transform.voxelSize = dag.transform.voxelSize * static_cast<double>(uint64_t{1} << height);
+  const int newLevels = L - height;
+  if (newLevels >= kMinLevels) {
+    out.levels = newLevels;
+    const int base = height + 2;  // old height of the new leaves
+    out.leaves.reserve(dag.nodeCount(base));
+    for (uint32_t n = 0; n < dag.nodeCount(base); ++n) out.leaves.push_back(occupancy(base, n));
+    for (int h = base + 1; h <= L; ++h) out.interior.push_back(dag.level(h));
+    return reduce(out);
+  }
+  // A scene of 2^newLevels <= 4 cells per side: one leaf in a minimal cube.
+  uint64_t word = 1;  // newLevels == 0: one cell
+  if (newLevels == 2) {
+    word = occupancy(L, 0);
+  } else if (newLevels == 1) {
+    word = dag.level(L).masks[0];
+  }
+  out.levels = kMinLevels;
+  out.leaves.push_back(word);
+  out.interior.resize(1);
+  const uint32_t kid = 0;
+  out.level(3).append(1, &kid);
+  return out;
+}
+
 DagSizes dagSizes(const Dag& dag) {
   DagSizes s;
   uint64_t interiorWords = 0;
