@@ -1,1 +1,2 @@
 target_sources(lsvdag_io PRIVATE mesh_io.cpp)
+target_sources(lsvdag_io PRIVATE svdag_io.cpp)
