@@ -18,12 +18,18 @@ add_subdirectory(src/format)
 
 if(LSVDAG_BUILD_IO)
   find_package(draco REQUIRED)
-  # lsvdag::io — adapters to third-party formats (meshes via Draco).
+  # OpenVDB's CMake find modules ship with libopenvdb-dev; TBB comes from its own config package.
+  list(APPEND CMAKE_MODULE_PATH /usr/lib/${CMAKE_LIBRARY_ARCHITECTURE}/cmake/OpenVDB)
+  find_package(TBB CONFIG REQUIRED)
+  find_package(OpenVDB REQUIRED)
+  # lsvdag::io — adapters to third-party formats (meshes via Draco, OpenVDB).
   add_library(lsvdag_io)
   add_library(lsvdag::io ALIAS lsvdag_io)
   set_target_properties(lsvdag_io PROPERTIES OUTPUT_NAME lsvdag_io EXPORT_NAME io)
   target_include_directories(lsvdag_io PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
   target_link_libraries(lsvdag_io PUBLIC lsvdag PRIVATE $<BUILD_INTERFACE:lsvdag_warnings> draco::draco)
+  # Public: lsvdag/io/vdb_grid.h exposes OpenVDB types.
+  target_link_libraries(lsvdag_io PUBLIC OpenVDB::openvdb)
   add_subdirectory(src/io)
 endif()
 
