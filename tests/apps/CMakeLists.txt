@@ -4,6 +4,7 @@ target_link_libraries(lsvdag_convert_cli_tests PRIVATE lsvdag_test_support lsvda
                       $<BUILD_INTERFACE:lsvdag_warnings>)
 target_compile_definitions(lsvdag_convert_cli_tests PRIVATE
                            LSVDAG_CONVERT_EXE="$<TARGET_FILE:lsvdag-convert>"
-                           LSVDAG_SAMPLE_MESH="${PROJECT_SOURCE_DIR}/tests/data/sample-knot.drc")
+                           LSVDAG_SAMPLE_MESH="${PROJECT_SOURCE_DIR}/tests/data/sample-knot.drc"
+                           LSVDAG_GOLDEN_FILE="${PROJECT_SOURCE_DIR}/format-spec/golden/v1.0/sierpinski_l6.lsvdag")
 add_dependencies(lsvdag_convert_cli_tests lsvdag-convert)
 gtest_discover_tests(lsvdag_convert_cli_tests TEST_PREFIX "apps." DISCOVERY_TIMEOUT 60)

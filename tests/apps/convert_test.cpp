@@ -4,6 +4,7 @@
 #include <unistd.h>
 
 #include <cmath>
+#include <cstdio>
 #include <string>
 #include <vector>
 
@@ -18,6 +19,7 @@ namespace {
 
 const std::string kConvert = LSVDAG_CONVERT_EXE;
 const std::string kSample = LSVDAG_SAMPLE_MESH;
+const std::string kGolden = LSVDAG_GOLDEN_FILE;
 
 bool has(const std::string& s, const std::string& part) {
   return s.find(part) != std::string::npos;
@@ -52,11 +54,21 @@ TEST(ConvertCli, UsageErrorsExitTwoAndWriteNothing) {
       {{mesh, out, "--levels", "21"}, "--levels"},
       {{mesh, out, "--levels", "x"}, "--levels"},
       {{mesh, out, "--levels", "5", "--frobnicate"}, "frobnicate"},
-      {{mesh, dir.file("t.vdb"), "--levels", "5"}, "must end in .lsvdag"},
+      {{mesh, dir.file("t.obj"), "--levels", "5"}, "must end in .lsvdag, .vdb or .svdag"},
       {{dir.write("t.xyz", "1 2 3\n"), out, "--levels", "5"}, "not a supported"},
       {{mesh, out, "--levels", "5", "--chunk-levels", "6"}, "exceeds --levels"},
       {{mesh, out, "--levels", "5", "--bbox", "0", "0", "0"}, "bbox"},
       {{mesh}, "output is required"},
+      {{mesh, dir.file("t.vdb")}, "--levels is required for mesh input"},
+      {{mesh, out, "--levels", "5", "--grid", "g"}, "apply to .vdb input only"},
+      {{mesh, out, "--levels", "5", "--vdb-voxels", "surface"}, "apply to .vdb input only"},
+      {{mesh, out, "--levels", "5", "--vdb-voxels", "bogus"}, "--vdb-voxels"},
+      {{mesh, out, "--levels", "5", "--vdb-type", "bool"},
+       "--vdb-type applies to .vdb output only"},
+      {{mesh, dir.file("t.svdag"), "--levels", "5", "--zstd"},
+       "--zstd applies to .lsvdag output only"},
+      {{kGolden, out, "--levels", "5"}, "has its own levels"},
+      {{kGolden, out, "--bbox", "0", "0", "0", "1", "1", "1"}, "--bbox applies to mesh input only"},
   };
   for (const Case& c : cases) {
     AppRun r = runApp(kConvert, c.args);
@@ -221,6 +233,127 @@ TEST(ConvertCli, UnwritableOutputDirectoryIsAnIoError) {
   EXPECT_TRUE(has(r.err, "out.lsvdag")) << r.err;
   EXPECT_TRUE(listDir(locked).empty());
   ::chmod(locked.c_str(), 0700);
+}
+
+// Two Dags with the same nodes (the transform may differ by float rounding).
+::testing::AssertionResult sameNodes(const Dag& a, const Dag& b) {
+  if (a.levels != b.levels) return ::testing::AssertionFailure() << "levels differ";
+  if (a.leaves != b.leaves) return ::testing::AssertionFailure() << "leaves differ";
+  for (size_t i = 0; i < a.interior.size(); ++i) {
+    if (a.interior[i].masks != b.interior[i].masks ||
+        a.interior[i].children != b.interior[i].children) {
+      return ::testing::AssertionFailure() << "height " << i + 3 << " differs";
+    }
+  }
+  return ::testing::AssertionSuccess();
+}
+
+class ConvertFormats : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    scene_ = dir_.file("scene.lsvdag");
+    AppRun r = runApp(kConvert, {kSample, scene_, "--levels", "7", "-q"});
+    ASSERT_EQ(r.exitCode, 0) << r.err;
+    Result<FileContents> f = readFile(scene_);
+    ASSERT_TRUE(f.isOk());
+    dag_ = f->dag;
+  }
+  Dag reread(const std::string& path) {
+    Result<FileContents> f = readFile(path);
+    EXPECT_TRUE(f.isOk()) << f.status().toString();
+    return f.isOk() ? f->dag : Dag{};
+  }
+  TempDir dir_;
+  std::string scene_;
+  Dag dag_;
+};
+
+TEST_F(ConvertFormats, SvdagRoundTripKeepsEveryNode) {
+  const std::string svdag = dir_.file("scene.svdag"), back = dir_.file("back.lsvdag");
+  AppRun r = runApp(kConvert, {scene_, svdag, "-q"});
+  ASSERT_EQ(r.exitCode, 0) << r.err;
+  // The paper accounting is exactly that tool's layout: 44 header bytes + its words.
+  EXPECT_EQ(readBytes(svdag).size(), 44 + dagSizes(dag_).paperBytes);
+  r = runApp(kConvert, {svdag, back, "-q"});
+  ASSERT_EQ(r.exitCode, 0) << r.err;
+  const Dag again = reread(back);
+  EXPECT_TRUE(sameNodes(dag_, again));
+  EXPECT_NEAR(again.transform.voxelSize, dag_.transform.voxelSize, 1e-6 * dag_.transform.voxelSize);
+}
+
+TEST_F(ConvertFormats, VdbRoundTripKeepsEveryVoxelAndTheTransform) {
+  // Voxel v of the scene is OpenVDB index v (no index origin recorded); the
+  // re-import places its own voxel 0 at vdb.index_origin.
+  std::vector<Voxel> original;
+  forEachVoxel(dag_, [&](uint32_t x, uint32_t y, uint32_t z) { original.push_back({x, y, z}); });
+  for (const char* type : {"mask", "bool"}) {
+    const std::string vdb = dir_.file(std::string(type) + ".vdb"), back = dir_.file("back.lsvdag");
+    AppRun r = runApp(kConvert, {scene_, vdb, "--vdb-type", type, "-q"});
+    ASSERT_EQ(r.exitCode, 0) << r.err;
+    r = runApp(kConvert, {vdb, back, "-q"});
+    ASSERT_EQ(r.exitCode, 0) << r.err;
+    Result<FileContents> again = readFile(back);
+    ASSERT_TRUE(again.isOk());
+    long long ox = 0, oy = 0, oz = 0;
+    ASSERT_EQ(std::sscanf(again->metadata.at("vdb.index_origin").c_str(), "%lld %lld %lld", &ox,
+                          &oy, &oz),
+              3);
+    std::vector<Voxel> shifted;
+    forEachVoxel(again->dag, [&](uint32_t x, uint32_t y, uint32_t z) {
+      shifted.push_back({static_cast<uint32_t>(x + ox), static_cast<uint32_t>(y + oy),
+                         static_cast<uint32_t>(z + oz)});
+    });
+    EXPECT_TRUE(sameVoxels(sortedMorton(original), sortedMorton(shifted))) << type;
+    // The same world placement: voxel 0 of the re-import sits at index_origin.
+    const GridTransform& t = again->dag.transform;
+    EXPECT_NEAR(t.voxelSize, dag_.transform.voxelSize, 1e-12);
+    EXPECT_NEAR(t.origin[0], dag_.transform.origin[0] + static_cast<double>(ox) * t.voxelSize,
+                1e-9);
+    EXPECT_NEAR(t.origin[1], dag_.transform.origin[1] + static_cast<double>(oy) * t.voxelSize,
+                1e-9);
+    EXPECT_NEAR(t.origin[2], dag_.transform.origin[2] + static_cast<double>(oz) * t.voxelSize,
+                1e-9);
+    // And back to .lsvdag -> .vdb -> .lsvdag, now with the index origin recorded: identical nodes.
+    const std::string vdb2 = dir_.file("again.vdb"), back2 = dir_.file("again.lsvdag");
+    ASSERT_EQ(runApp(kConvert, {back, vdb2, "--vdb-type", type, "-q"}).exitCode, 0);
+    ASSERT_EQ(runApp(kConvert, {vdb2, back2, "-q"}).exitCode, 0);
+    EXPECT_TRUE(sameNodes(again->dag, reread(back2))) << type;
+  }
+}
+
+TEST_F(ConvertFormats, UnknownGridNameListsTheGrids) {
+  const std::string vdb = dir_.file("g.vdb");
+  ASSERT_EQ(runApp(kConvert, {scene_, vdb, "-q"}).exitCode, 0);
+  AppRun r = runApp(kConvert, {vdb, dir_.file("x.lsvdag"), "--grid", "nope"});
+  EXPECT_EQ(r.exitCode, 1);
+  EXPECT_TRUE(has(r.err, "nope")) << r.err;
+  EXPECT_TRUE(has(r.err, "voxels")) << r.err;
+  EXPECT_FALSE(fileExists(dir_.file("x.lsvdag")));
+}
+
+TEST_F(ConvertFormats, LodCoarsensBeforeWriting) {
+  const std::string out = dir_.file("lod.lsvdag");
+  AppRun r = runApp(kConvert, {scene_, out, "--lod", "2", "-q"});
+  ASSERT_EQ(r.exitCode, 0) << r.err;
+  Result<Dag> expected = coarsen(dag_, 2);
+  ASSERT_TRUE(expected.isOk());
+  EXPECT_TRUE(identicalDags(*expected, reread(out)));
+  r = runApp(kConvert, {scene_, dir_.file("lod.vdb"), "--lod", "9"});
+  EXPECT_EQ(r.exitCode, 1);
+  EXPECT_TRUE(has(r.err, "--lod 9")) << r.err;
+}
+
+TEST_F(ConvertFormats, BadSvdagAndVdbInputsFailCleanly) {
+  const std::string svdag = dir_.write("bad.svdag", std::string(44, '\0'));
+  AppRun r = runApp(kConvert, {svdag, dir_.file("a.lsvdag")});
+  EXPECT_EQ(r.exitCode, 1);
+  EXPECT_TRUE(has(r.err, "bad.svdag")) << r.err;
+  const std::string vdb = dir_.write("bad.vdb", "not a vdb file");
+  r = runApp(kConvert, {vdb, dir_.file("b.lsvdag")});
+  EXPECT_EQ(r.exitCode, 1);
+  EXPECT_TRUE(has(r.err, "bad.vdb")) << r.err;
+  EXPECT_FALSE(fileExists(dir_.file("a.lsvdag")));
+  EXPECT_FALSE(fileExists(dir_.file("b.lsvdag")));
 }
 
 }  // namespace
