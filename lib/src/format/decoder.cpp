@@ -14,6 +14,7 @@
 #include <system_error>
 #include <unordered_set>
 
+#include "core/atomic_file.h"
 #include "core/bits.h"
 #include "core/checksum.h"
 #include "core/endian.h"
@@ -64,8 +65,6 @@ std::string quoted(const uint8_t* p, size_t n) {
   return s + "\"";
 }
 
-std::string systemError(int err) { return std::generic_category().message(err); }
-
 bool isTagByte(uint8_t c) { return c >= 0x21 && c <= 0x7E; }
 
 constexpr uint64_t kPaddingChunk = uint64_t{1} << 20;
@@ -87,12 +86,12 @@ Status MemorySource::view(uint64_t offset, uint64_t length, std::vector<uint8_t>
 
 Result<std::unique_ptr<FileSource>> FileSource::open(const std::string& path) {
   const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
-  if (fd < 0) return ioError(path + ": cannot open: " + systemError(errno));
+  if (fd < 0) return ioError(path + ": cannot open: " + detail::systemErrorText(errno));
   struct stat st;
   if (::fstat(fd, &st) != 0) {
     const int err = errno;
     ::close(fd);
-    return ioError(path + ": cannot stat: " + systemError(err));
+    return ioError(path + ": cannot stat: " + detail::systemErrorText(err));
   }
   if (S_ISDIR(st.st_mode)) {
     ::close(fd);
@@ -121,7 +120,7 @@ Status FileSource::view(uint64_t offset, uint64_t length, std::vector<uint8_t>& 
     if (n < 0) {
       if (errno == EINTR) continue;
       return ioError(name() + ": read failed at byte " + num(offset + done) + ": " +
-                     systemError(errno));
+                     detail::systemErrorText(errno));
     }
     if (n == 0) {
       return ioError(name() + ": file ended at byte " + num(offset + done) +

@@ -26,6 +26,7 @@
 #include <system_error>
 #include <vector>
 
+#include "core/atomic_file.h"
 #include "core/bits.h"
 #include "core/endian.h"
 
@@ -306,87 +307,6 @@ class SvdagDecoder {
   std::vector<uint32_t> id_;   // per word that starts a node: its id within its height
 };
 
-// ---------------------------------------------------------------------------
-// Writing the bytes to a file
-
-std::string systemError(int err) { return std::generic_category().message(err); }
-
-// Closes and removes the temporary file unless release() is called.
-class TempFile {
- public:
-  TempFile(std::string path, int fd) : path_(std::move(path)), fd_(fd) {}
-  ~TempFile() {
-    if (fd_ >= 0) ::close(fd_);
-    if (!path_.empty()) ::unlink(path_.c_str());
-  }
-  TempFile(const TempFile&) = delete;
-  TempFile& operator=(const TempFile&) = delete;
-
-  int fd() const { return fd_; }
-  const std::string& path() const { return path_; }
-  int close() {
-    const int r = ::close(fd_);
-    fd_ = -1;
-    return r == 0 ? 0 : errno;
-  }
-  void release() { path_.clear(); }
-
- private:
-  std::string path_;
-  int fd_;
-};
-
-std::atomic<unsigned> tempCounter{0};
-
-Status writeBytesAtomically(const std::string& path, const std::vector<uint8_t>& bytes) {
-  if (path.empty()) return ioError("cannot write a file with an empty path");
-  const size_t slash = path.find_last_of('/');
-  const std::string dir = slash == std::string::npos ? "" : path.substr(0, slash + 1);
-  const std::string base = slash == std::string::npos ? path : path.substr(slash + 1);
-  if (base.empty() || base == "." || base == "..") return ioError(path + ": is a directory");
-
-  int fd = -1;
-  std::string temp;
-  for (int attempt = 0; attempt < 100 && fd < 0; ++attempt) {
-    temp = dir + "." + base + ".tmp-" + std::to_string(::getpid()) + "-" +
-           std::to_string(tempCounter.fetch_add(1));
-    fd = ::open(temp.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0666);
-    if (fd < 0 && errno != EEXIST) {
-      return ioError(path + ": cannot create a temporary file in " +
-                     (dir.empty() ? std::string("the current directory") : dir) + ": " +
-                     systemError(errno));
-    }
-  }
-  if (fd < 0) return ioError(path + ": cannot create a temporary file (all names taken)");
-  TempFile tmp(temp, fd);
-
-  size_t done = 0;
-  while (done < bytes.size()) {
-    const size_t want = std::min<size_t>(bytes.size() - done, size_t{1} << 30);
-    const ssize_t n = ::write(tmp.fd(), bytes.data() + done, want);
-    if (n < 0) {
-      if (errno == EINTR) continue;
-      return ioError(path + ": write failed after " + std::to_string(done) + " of " +
-                     std::to_string(bytes.size()) + " bytes: " + systemError(errno));
-    }
-    if (n == 0) {
-      return ioError(path + ": write made no progress after " + std::to_string(done) + " bytes");
-    }
-    done += static_cast<size_t>(n);
-  }
-  if (::fsync(tmp.fd()) != 0 && errno != EINVAL && errno != EROFS) {
-    return ioError(path + ": cannot flush to disk: " + systemError(errno));
-  }
-  if (const int err = tmp.close(); err != 0) {
-    return ioError(path + ": closing the temporary file failed: " + systemError(err));
-  }
-  if (::rename(tmp.path().c_str(), path.c_str()) != 0) {
-    return ioError(path + ": cannot rename the temporary file into place: " + systemError(errno));
-  }
-  tmp.release();
-  return Status::ok();
-}
-
 // A double as float32, or false when it has no finite float32 form.
 bool toFloat32(double v, float& out) {
   if (!(std::fabs(v) <= static_cast<double>(FLT_MAX))) return false;
@@ -556,7 +476,9 @@ Status writeSvdag(const std::string& path, const Dag& dag) {
   if (!bytes.isOk()) {
     return Status(bytes.status().code(), path + ": " + bytes.status().message());
   }
-  return writeBytesAtomically(path, bytes.value());
+  return detail::replaceFileAtomically(path, [&](int fd, const std::string&) {
+    return detail::writeAllBytes(fd, bytes->data(), bytes->size(), path);
+  });
 }
 
 }  // namespace lsvdag::io

@@ -32,6 +32,7 @@
 #include <utility>
 #include <vector>
 
+#include "core/atomic_file.h"
 #include "core/bits.h"
 #include "lsvdag/io/vdb_grid.h"
 #include "lsvdag/io/vdb_io.h"
@@ -190,8 +191,6 @@ std::string numberText(double v) {
 // a multi-gigabyte allocation. So the header, the file metadata and the table
 // of grids (every grid's descriptor and byte range) are checked here first.
 
-std::string systemError(int err) { return std::generic_category().message(err); }
-
 class FileBytes {
  public:
   FileBytes(std::ifstream& in, uint64_t size) : in_(in), size_(size) {}
@@ -239,7 +238,7 @@ Status checkVdbStructure(const std::string& path) {
   const uint64_t size = std::filesystem::file_size(path, ec);
   if (ec) return ioError(path + ": cannot read the file size: " + ec.message());
   std::ifstream in(path, std::ios::binary);
-  if (!in) return ioError(path + ": cannot open: " + systemError(errno));
+  if (!in) return ioError(path + ": cannot open: " + detail::systemErrorText(errno));
   FileBytes f(in, size);
   auto bad = [&](const std::string& what) {
     return invalidInput(path + ": not a valid OpenVDB file: " + what + " (byte " +
@@ -1121,32 +1120,6 @@ typename GridT::Ptr buildGrid(const Dag& dag, const int64_t indexOrigin[3]) {
   return grid;
 }
 
-std::atomic<unsigned> tempCounter{0};
-
-// Closes and removes a temporary file unless released.
-class TempFile {
- public:
-  TempFile(std::string path, int fd) : path_(std::move(path)), fd_(fd) {}
-  ~TempFile() {
-    if (fd_ >= 0) ::close(fd_);
-    if (!path_.empty()) ::unlink(path_.c_str());
-  }
-  TempFile(const TempFile&) = delete;
-  TempFile& operator=(const TempFile&) = delete;
-  int fd() const { return fd_; }
-  const std::string& path() const { return path_; }
-  int close() {
-    const int r = ::close(fd_);
-    fd_ = -1;
-    return r == 0 ? 0 : errno;
-  }
-  void release() { path_.clear(); }
-
- private:
-  std::string path_;
-  int fd_;
-};
-
 }  // namespace
 
 // ---------------------------------------------------------------------------
@@ -1301,53 +1274,27 @@ Result<openvdb::GridBase::Ptr> exportGrid(const Dag& dag, const VdbExportOptions
 
 Status writeVdb(const std::string& path, const Dag& dag, const VdbExportOptions& options) {
   if (path.empty()) return ioError("cannot write a file with an empty path");
-  const size_t slash = path.find_last_of('/');
-  const std::string dir = slash == std::string::npos ? "" : path.substr(0, slash + 1);
-  const std::string base = slash == std::string::npos ? path : path.substr(slash + 1);
-  if (base.empty() || base == "." || base == "..") return ioError(path + ": is a directory");
   auto grid = exportGrid(dag, options);
   if (!grid.isOk()) return Status(grid.status().code(), path + ": " + grid.status().message());
 
-  int fd = -1;
-  std::string temp;
-  for (int attempt = 0; attempt < 100 && fd < 0; ++attempt) {
-    temp = dir + "." + base + ".tmp-" + std::to_string(::getpid()) + "-" +
-           std::to_string(tempCounter.fetch_add(1));
-    fd = ::open(temp.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0666);
-    if (fd < 0 && errno != EEXIST) {
-      return ioError(path + ": cannot create a temporary file in " +
-                     (dir.empty() ? std::string("the current directory") : dir) + ": " +
-                     systemError(errno));
+  return detail::replaceFileAtomically(path, [&](int, const std::string& temp) -> Status {
+    try {
+      openvdb::MetaMap fileMeta;
+      fileMeta.insertMeta("creator",
+                          openvdb::StringMetadata(std::string("liblsvdag ") + libraryVersion()));
+      openvdb::GridCPtrVec grids{*grid};
+      // io::File writes a seekable file (with its table of grids, for delayed loading).
+      openvdb::io::File(temp).write(grids, fileMeta);
+    } catch (const std::exception& e) {
+      return ioError(path + ": writing the OpenVDB file failed: " + shortWhat(e));
     }
-  }
-  if (fd < 0) return ioError(path + ": cannot create a temporary file (all names taken)");
-  TempFile tmp(temp, fd);
-  try {
-    openvdb::MetaMap fileMeta;
-    fileMeta.insertMeta("creator",
-                        openvdb::StringMetadata(std::string("liblsvdag ") + libraryVersion()));
-    openvdb::GridCPtrVec grids{*grid};
-    // io::File writes a seekable file (with its table of grids, for delayed loading).
-    openvdb::io::File(tmp.path()).write(grids, fileMeta);
-  } catch (const std::exception& e) {
-    return ioError(path + ": writing the OpenVDB file failed: " + shortWhat(e));
-  }
-  // OpenVDB does not check its writes: a full disk shows as a truncated file
-  // or unpatched offsets, which the structural check finds.
-  if (Status s = checkVdbStructure(tmp.path()); !s.isOk()) {
-    return ioError(path + ": the written file is incomplete (is the disk full?): " + s.message());
-  }
-  if (::fsync(tmp.fd()) != 0 && errno != EINVAL && errno != EROFS) {
-    return ioError(path + ": cannot flush to disk: " + systemError(errno));
-  }
-  if (const int err = tmp.close(); err != 0) {
-    return ioError(path + ": closing the temporary file failed: " + systemError(err));
-  }
-  if (::rename(tmp.path().c_str(), path.c_str()) != 0) {
-    return ioError(path + ": cannot rename the temporary file into place: " + systemError(errno));
-  }
-  tmp.release();
-  return Status::ok();
+    // OpenVDB does not check its writes: a full disk shows as a truncated file
+    // or unpatched offsets, which the structural check finds.
+    if (Status s = checkVdbStructure(temp); !s.isOk()) {
+      return ioError(path + ": the written file is incomplete (is the disk full?): " + s.message());
+    }
+    return Status::ok();
+  });
 }
 
 }  // namespace lsvdag::io

@@ -1,0 +1,29 @@
+// Replacing a file atomically: write a temporary file beside the target,
+// flush it, rename it over the target. A failure at any step removes the
+// temporary file and leaves the target as it was.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <functional>
+#include <string>
+
+#include "lsvdag/status.h"
+
+namespace lsvdag::detail {
+
+/// Creates a temporary file in the directory of `path`, calls
+/// `fill(fd, tempPath)` to write its contents, then fsyncs, closes and
+/// renames it to `path`. Errors are kIoError naming `path` and the reason, or
+/// whatever `fill` returned.
+Status replaceFileAtomically(
+    const std::string& path,
+    const std::function<Status(int fd, const std::string& tempPath)>& fill);
+
+/// Writes all of `data` to `fd`, retrying short writes; kIoError naming `path`.
+Status writeAllBytes(int fd, const uint8_t* data, size_t size, const std::string& path);
+
+/// The text of an errno value.
+std::string systemErrorText(int err);
+
+}  // namespace lsvdag::detail
