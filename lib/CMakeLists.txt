@@ -21,7 +21,10 @@ if(LSVDAG_BUILD_IO)
   # OpenVDB's CMake find modules ship with libopenvdb-dev; TBB comes from its own config package.
   list(APPEND CMAKE_MODULE_PATH /usr/lib/${CMAKE_LIBRARY_ARCHITECTURE}/cmake/OpenVDB)
   find_package(TBB CONFIG REQUIRED)
+  # FindOpenVDB sets BUILD_SHARED_LIBS ON in the caller's scope; keep ours.
+  set(_lsvdag_had_shared_libs_setting "${BUILD_SHARED_LIBS}")
   find_package(OpenVDB REQUIRED)
+  set(BUILD_SHARED_LIBS "${_lsvdag_had_shared_libs_setting}")
   # lsvdag::io — adapters to third-party formats (meshes via Draco, OpenVDB).
   add_library(lsvdag_io)
   add_library(lsvdag::io ALIAS lsvdag_io)
