@@ -14,7 +14,7 @@
 #include <system_error>
 #include <unordered_set>
 
-#include "core/atomic_file.h"
+#include "core/file_io.h"
 #include "core/bits.h"
 #include "core/checksum.h"
 #include "core/endian.h"

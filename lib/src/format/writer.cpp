@@ -2,7 +2,7 @@
 #include <string>
 #include <vector>
 
-#include "core/atomic_file.h"
+#include "core/file_io.h"
 #include "lsvdag/format.h"
 
 namespace lsvdag {

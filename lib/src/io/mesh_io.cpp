@@ -50,6 +50,7 @@
 #include <unordered_map>
 #include <vector>
 
+#include "core/file_io.h"
 #include "draco/compression/decode.h"
 #include "draco/core/decoder_buffer.h"
 #include "draco/io/obj_decoder.h"
@@ -90,19 +91,8 @@ std::string quoted(std::string_view s) {
 bool isSpace(char c) { return c == ' ' || c == '\t' || c == '\r' || c == '\f' || c == '\v'; }
 
 Result<std::vector<char>> readFile(const std::string& path) {
-  std::error_code ec;
-  const std::filesystem::file_status st = std::filesystem::status(path, ec);
-  if (st.type() == std::filesystem::file_type::not_found) return ioError(path + ": no such file");
-  if (ec) return ioError(path + ": cannot access: " + ec.message());
-  if (std::filesystem::is_directory(st)) return ioError(path + ": is a directory, not a mesh file");
-  std::ifstream in(path, std::ios::binary);
-  if (!in) return ioError(path + ": cannot open file for reading");
-  in.seekg(0, std::ios::end);
-  const std::streamoff size = in.tellg();
-  if (size < 0) return ioError(path + ": cannot determine the file size");
-  in.seekg(0, std::ios::beg);
-  std::vector<char> data(static_cast<size_t>(size));
-  if (size > 0 && !in.read(data.data(), size)) return ioError(path + ": read failed");
+  LSVDAG_ASSIGN_OR_RETURN(std::vector<uint8_t> bytes, detail::readWholeFile(path, "mesh file"));
+  std::vector<char> data(bytes.begin(), bytes.end());
   if (data.empty()) return invalidInput(path + ": the file is empty");
   return data;
 }

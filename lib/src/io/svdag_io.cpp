@@ -26,9 +26,9 @@
 #include <system_error>
 #include <vector>
 
-#include "core/atomic_file.h"
 #include "core/bits.h"
 #include "core/endian.h"
+#include "core/file_io.h"
 
 namespace lsvdag::io {
 namespace {
@@ -324,21 +324,7 @@ Result<Dag> decodeSvdag(const uint8_t* data, size_t size, const std::string& nam
 }
 
 Result<Dag> readSvdag(const std::string& path) {
-  std::error_code ec;
-  const std::filesystem::file_status st = std::filesystem::status(path, ec);
-  if (st.type() == std::filesystem::file_type::not_found) return ioError(path + ": no such file");
-  if (ec) return ioError(path + ": cannot access: " + ec.message());
-  if (std::filesystem::is_directory(st)) return ioError(path + ": is a directory, not a file");
-  std::ifstream in(path, std::ios::binary);
-  if (!in) return ioError(path + ": cannot open file for reading");
-  in.seekg(0, std::ios::end);
-  const std::streamoff size = in.tellg();
-  if (size < 0) return ioError(path + ": cannot determine the file size");
-  in.seekg(0, std::ios::beg);
-  std::vector<uint8_t> data(static_cast<size_t>(size));
-  if (size > 0 && !in.read(reinterpret_cast<char*>(data.data()), size)) {
-    return ioError(path + ": read failed");
-  }
+  LSVDAG_ASSIGN_OR_RETURN(std::vector<uint8_t> data, detail::readWholeFile(path));
   return decodeSvdag(data.data(), data.size(), path);
 }
 

@@ -32,7 +32,7 @@
 #include <utility>
 #include <vector>
 
-#include "core/atomic_file.h"
+#include "core/file_io.h"
 #include "core/bits.h"
 #include "lsvdag/io/vdb_grid.h"
 #include "lsvdag/io/vdb_io.h"

@@ -1,12 +1,13 @@
-// Replacing a file atomically: write a temporary file beside the target,
-// flush it, rename it over the target. A failure at any step removes the
-// temporary file and leaves the target as it was.
+// Whole-file reads, and replacing a file atomically: write a temporary file
+// beside the target, flush it, rename it over the target. A failure at any
+// step removes the temporary file and leaves the target as it was.
 #pragma once
 
 #include <cstddef>
 #include <cstdint>
 #include <functional>
 #include <string>
+#include <vector>
 
 #include "lsvdag/status.h"
 
@@ -22,6 +23,11 @@ Status replaceFileAtomically(
 
 /// Writes all of `data` to `fd`, retrying short writes; kIoError naming `path`.
 Status writeAllBytes(int fd, const uint8_t* data, size_t size, const std::string& path);
+
+/// The whole file at `path`. kIoError naming the path when it is missing, a
+/// directory, or cannot be read; `what` names the expected kind of file in
+/// the directory message ("mesh file", "file").
+Result<std::vector<uint8_t>> readWholeFile(const std::string& path, const char* what = "file");
 
 /// The text of an errno value.
 std::string systemErrorText(int err);

@@ -1,4 +1,4 @@
-#include "core/atomic_file.h"
+#include "core/file_io.h"
 
 #include <fcntl.h>
 #include <sys/stat.h>
@@ -7,6 +7,8 @@
 #include <algorithm>
 #include <atomic>
 #include <cerrno>
+#include <filesystem>
+#include <fstream>
 #include <system_error>
 
 namespace lsvdag::detail {
@@ -45,6 +47,27 @@ std::atomic<unsigned> tempCounter{0};
 }  // namespace
 
 std::string systemErrorText(int err) { return std::generic_category().message(err); }
+
+Result<std::vector<uint8_t>> readWholeFile(const std::string& path, const char* what) {
+  std::error_code ec;
+  const std::filesystem::file_status st = std::filesystem::status(path, ec);
+  if (st.type() == std::filesystem::file_type::not_found) return ioError(path + ": no such file");
+  if (ec) return ioError(path + ": cannot access: " + ec.message());
+  if (std::filesystem::is_directory(st)) {
+    return ioError(path + ": is a directory, not a " + std::string(what));
+  }
+  std::ifstream in(path, std::ios::binary);
+  if (!in) return ioError(path + ": cannot open file for reading");
+  in.seekg(0, std::ios::end);
+  const std::streamoff size = in.tellg();
+  if (size < 0) return ioError(path + ": cannot determine the file size");
+  in.seekg(0, std::ios::beg);
+  std::vector<uint8_t> data(static_cast<size_t>(size));
+  if (size > 0 && !in.read(reinterpret_cast<char*>(data.data()), size)) {
+    return ioError(path + ": read failed");
+  }
+  return data;
+}
 
 Status writeAllBytes(int fd, const uint8_t* data, size_t size, const std::string& path) {
   size_t done = 0;
