@@ -8,3 +8,10 @@ target_compile_definitions(lsvdag_convert_cli_tests PRIVATE
                            LSVDAG_GOLDEN_FILE="${PROJECT_SOURCE_DIR}/format-spec/golden/v1.0/sierpinski_l6.lsvdag")
 add_dependencies(lsvdag_convert_cli_tests lsvdag-convert)
 gtest_discover_tests(lsvdag_convert_cli_tests TEST_PREFIX "apps." DISCOVERY_TIMEOUT 60)
+
+add_executable(lsvdag_diff_cli_tests diff_test.cpp)
+target_link_libraries(lsvdag_diff_cli_tests PRIVATE lsvdag_test_support GTest::gtest_main
+                      $<BUILD_INTERFACE:lsvdag_warnings>)
+target_compile_definitions(lsvdag_diff_cli_tests PRIVATE LSVDAG_DIFF_EXE="$<TARGET_FILE:lsvdag-diff>")
+add_dependencies(lsvdag_diff_cli_tests lsvdag-diff)
+gtest_discover_tests(lsvdag_diff_cli_tests TEST_PREFIX "apps." DISCOVERY_TIMEOUT 60)

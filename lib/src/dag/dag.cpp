@@ -4,6 +4,7 @@
 
 #include "core/bits.h"
 #include "core/id_hash_set.h"
+#include "lsvdag/diff.h"
 
 namespace lsvdag {
 
@@ -88,20 +89,7 @@ Status checkStructure(const Dag& dag) {
 
 uint64_t voxelCount(const Dag& dag) {
   if (dag.empty()) return 0;
-  std::vector<uint64_t> below(dag.leaves.size());
-  for (size_t i = 0; i < dag.leaves.size(); ++i)
-    below[i] = static_cast<uint64_t>(popcount64(dag.leaves[i]));
-  for (int h = 3; h <= dag.levels; ++h) {
-    const InteriorLevel& l = dag.level(h);
-    std::vector<uint64_t> here(l.nodeCount());
-    for (uint32_t n = 0; n < l.nodeCount(); ++n) {
-      uint64_t s = 0;
-      for (uint32_t c = l.firstChild[n]; c < l.firstChild[n + 1]; ++c) s += below[l.children[c]];
-      here[n] = s;
-    }
-    below.swap(here);
-  }
-  return below.empty() ? 0 : below[0];
+  return subtreeVoxelCounts(dag)[static_cast<size_t>(dag.levels)][0];
 }
 
 bool contains(const Dag& dag, uint32_t x, uint32_t y, uint32_t z) {
