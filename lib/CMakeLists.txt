@@ -15,6 +15,7 @@ add_subdirectory(src/core)
 add_subdirectory(src/dag)
 add_subdirectory(src/build)
 add_subdirectory(src/format)
+add_subdirectory(src/lossy)
 
 if(LSVDAG_BUILD_IO)
   find_package(draco REQUIRED)

@@ -1,0 +1,1 @@
+target_sources(lsvdag PRIVATE reference_counts.cpp leaf_similarity.cpp)

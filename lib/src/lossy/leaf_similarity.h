@@ -1,0 +1,18 @@
+// Similar leaves (DESIGN.md §5.4): two height-2 nodes are similar iff their
+// words differ in exactly one bit. Found by looking up each of the 64
+// one-bit flips of every word in the sorted word list: O(64 N log N), never
+// all pairs.
+#pragma once
+
+#include <cstdint>
+#include <utility>
+#include <vector>
+
+namespace lsvdag::detail {
+
+/// Index pairs (i, j), i != j, of `words` that differ in exactly one bit,
+/// each unordered pair once with words[i] < words[j], ordered by (i, then the
+/// flipped bit). `words` must be sorted ascending and unique.
+std::vector<std::pair<uint32_t, uint32_t>> oneBitFlipPairs(const std::vector<uint64_t>& words);
+
+}  // namespace lsvdag::detail
