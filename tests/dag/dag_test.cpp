@@ -518,6 +518,29 @@ TEST(Coarsen, EqualsMaxPoolingAtEveryHeight) {
   }
 }
 
+TEST(ForEachNodeAt, VisitsEveryNonEmptyCellInMortonOrder) {
+  Rng rng(12);
+  std::vector<Voxel> voxels;
+  for (int i = 0; i < 400; ++i) voxels.push_back({rng.below(64), rng.below(64), rng.below(64)});
+  const Dag dag = buildFromVoxels(6, voxels);
+  for (int h = 2; h <= 6; ++h) {
+    std::vector<uint64_t> cells;
+    std::vector<Voxel> corners;
+    forEachNodeAt(dag, h, [&](uint32_t node, uint32_t x, uint32_t y, uint32_t z) {
+      EXPECT_LT(node, dag.nodeCount(h));
+      corners.push_back({x >> h, y >> h, z >> h});
+      cells.push_back(morton(x >> h, y >> h, z >> h));
+      EXPECT_EQ(x % (1u << h), 0u);
+    });
+    EXPECT_TRUE(std::is_sorted(cells.begin(), cells.end())) << "h=" << h;
+    EXPECT_TRUE(sameVoxels(pooled(voxels, h), sortedMorton(corners))) << "h=" << h;
+  }
+  int calls = 0;
+  forEachNodeAt(dag, 1, [&](uint32_t, uint32_t, uint32_t, uint32_t) { ++calls; });
+  forEachNodeAt(dag, 7, [&](uint32_t, uint32_t, uint32_t, uint32_t) { ++calls; });
+  EXPECT_EQ(calls, 0);
+}
+
 TEST(Coarsen, RejectsBadHeights) {
   const Dag dag = buildFromVoxels(5, {{1, 2, 3}});
   EXPECT_EQ(coarsen(dag, -1).status().code(), StatusCode::kInvalidArgument);

@@ -77,6 +77,14 @@ bool contains(const Dag& dag, uint32_t x, uint32_t y, uint32_t z);
 /// whole scene: use only where that is affordable.
 void forEachVoxel(const Dag& dag, const std::function<void(uint32_t, uint32_t, uint32_t)>& visit);
 
+/// Calls `visit(node, x, y, z)` for every occurrence of a node of height
+/// `height` (2..levels) in the expanded scene, in Morton order, with the
+/// subtree's lowest voxel corner. Work grows with the number of such
+/// occurrences, not with the voxels below them. Does nothing for other heights.
+void forEachNodeAt(
+    const Dag& dag, int height,
+    const std::function<void(uint32_t node, uint32_t x, uint32_t y, uint32_t z)>& visit);
+
 /// Lossless reduction: merges identical subtrees, drops unreachable nodes and
 /// renumbers into canonical form. Idempotent; the voxel set is unchanged.
 Dag reduce(const Dag& dag);

@@ -106,8 +106,9 @@ bool contains(const Dag& dag, uint32_t x, uint32_t y, uint32_t z) {
   return dag.leaves[node] >> detail::leafBit(x & 3, y & 3, z & 3) & 1;
 }
 
-void forEachVoxel(const Dag& dag, const std::function<void(uint32_t, uint32_t, uint32_t)>& visit) {
-  if (dag.empty()) return;
+void forEachNodeAt(const Dag& dag, int height,
+                   const std::function<void(uint32_t, uint32_t, uint32_t, uint32_t)>& visit) {
+  if (dag.empty() || height < kLeafHeight || height > dag.levels) return;
   struct Frame {
     int height;
     uint32_t node;
@@ -117,15 +118,8 @@ void forEachVoxel(const Dag& dag, const std::function<void(uint32_t, uint32_t, u
   while (!stack.empty()) {
     const Frame f = stack.back();
     stack.pop_back();
-    if (f.height == kLeafHeight) {
-      uint64_t w = dag.leaves[f.node];
-      while (w) {
-        const int bit = __builtin_ctzll(w);
-        w &= w - 1;
-        uint32_t dx, dy, dz;
-        detail::mortonDecode(static_cast<uint64_t>(bit), dx, dy, dz);
-        visit(f.x + dx, f.y + dy, f.z + dz);
-      }
+    if (f.height == height) {
+      visit(f.node, f.x, f.y, f.z);
       continue;
     }
     const InteriorLevel& l = dag.level(f.height);
@@ -139,6 +133,19 @@ void forEachVoxel(const Dag& dag, const std::function<void(uint32_t, uint32_t, u
                        f.y + (o & 2 ? half : 0), f.z + (o & 4 ? half : 0)});
     }
   }
+}
+
+void forEachVoxel(const Dag& dag, const std::function<void(uint32_t, uint32_t, uint32_t)>& visit) {
+  forEachNodeAt(dag, kLeafHeight, [&](uint32_t leaf, uint32_t x, uint32_t y, uint32_t z) {
+    uint64_t w = dag.leaves[leaf];
+    while (w) {
+      const int bit = __builtin_ctzll(w);
+      w &= w - 1;
+      uint32_t dx, dy, dz;
+      detail::mortonDecode(static_cast<uint64_t>(bit), dx, dy, dz);
+      visit(x + dx, y + dy, z + dz);
+    }
+  });
 }
 
 namespace {

@@ -32,8 +32,8 @@
 #include <utility>
 #include <vector>
 
-#include "core/file_io.h"
 #include "core/bits.h"
+#include "core/file_io.h"
 #include "lsvdag/io/vdb_grid.h"
 #include "lsvdag/io/vdb_io.h"
 #include "lsvdag/version.h"
@@ -1081,42 +1081,18 @@ typename GridT::Ptr buildGrid(const Dag& dag, const int64_t indexOrigin[3]) {
   };
 
   // Depth-first over the Dag down to height 3, never below.
-  struct Frame {
-    int height;
-    uint32_t node;
-    uint32_t x, y, z;
-  };
-  std::vector<Frame> stack{{dag.levels, 0, 0, 0, 0}};
-  while (!stack.empty()) {
-    const Frame f = stack.back();
-    stack.pop_back();
-    if (f.height == 3) {
-      const Coord origin(static_cast<int32_t>(indexOrigin[0] + f.x),
-                         static_cast<int32_t>(indexOrigin[1] + f.y),
-                         static_cast<int32_t>(indexOrigin[2] + f.z));
-      auto leaf = std::make_unique<LeafT>(origin);
-      const MaskT& mask = maskOf(f.node);
-      leaf->setValueMask(mask);
-      if constexpr (std::is_same_v<typename GridT::ValueType, bool>) {
-        leaf->buffer() = typename LeafT::Buffer(mask);
-      }
-      acc.addLeaf(leaf.release());
-      continue;
+  forEachNodeAt(dag, 3, [&](uint32_t node, uint32_t x, uint32_t y, uint32_t z) {
+    const Coord origin(static_cast<int32_t>(indexOrigin[0] + x),
+                       static_cast<int32_t>(indexOrigin[1] + y),
+                       static_cast<int32_t>(indexOrigin[2] + z));
+    auto leaf = std::make_unique<LeafT>(origin);
+    const MaskT& mask = maskOf(node);
+    leaf->setValueMask(mask);
+    if constexpr (std::is_same_v<typename GridT::ValueType, bool>) {
+      leaf->buffer() = typename LeafT::Buffer(mask);
     }
-    const InteriorLevel& lvl = dag.level(f.height);
-    const uint8_t m = lvl.masks[f.node];
-    const uint32_t first = lvl.firstChild[f.node];
-    const uint32_t half = uint32_t{1} << (f.height - 1);
-    // Push in reverse octant order so that children are visited in octant order.
-    int k = detail::popcount8(m);
-    for (int o = 7; o >= 0; --o) {
-      if (!(m >> o & 1)) continue;
-      --k;
-      stack.push_back({f.height - 1, lvl.children[first + static_cast<uint32_t>(k)],
-                       f.x + ((o & 1) ? half : 0), f.y + ((o & 2) ? half : 0),
-                       f.z + ((o & 4) ? half : 0)});
-    }
-  }
+    acc.addLeaf(leaf.release());
+  });
   return grid;
 }
 
