@@ -14,10 +14,10 @@
 #include <system_error>
 #include <unordered_set>
 
-#include "core/file_io.h"
 #include "core/bits.h"
 #include "core/checksum.h"
 #include "core/endian.h"
+#include "core/file_io.h"
 #include "core/id_hash_set.h"
 #include "format/layout.h"
 #include "format/utf8.h"
