@@ -354,18 +354,25 @@ Status FileDecoder::decodeHeader() {
 // ---------------------------------------------------------------------------
 // Sections
 
-Status FileDecoder::loadSection(size_t index, Payload& out) {
+Status FileDecoder::verifySection(size_t index, std::vector<uint8_t>& scratch,
+                                  const uint8_t** stored) {
   const SectionInfo& s = info_.sections[index];
-  std::vector<uint8_t> scratch;
-  const uint8_t* stored = nullptr;
-  LSVDAG_RETURN_IF_ERROR(src_.view(s.offset, s.storedLength, scratch, &stored));
-  const uint64_t computed = xxh64(stored, static_cast<size_t>(s.storedLength));
+  LSVDAG_RETURN_IF_ERROR(src_.view(s.offset, s.storedLength, scratch, stored));
+  const uint64_t computed = xxh64(*stored, static_cast<size_t>(s.storedLength));
   if (computed != s.checksum) {
     return corrupt(sectionName(index) + ": checksum mismatch: stored " + hex(s.checksum) +
                    ", computed " + hex(computed) + " over bytes " + num(s.offset) + ".." +
                    num(s.offset + s.storedLength) + " (exclusive)");
   }
   verified_[index] = true;
+  return Status::ok();
+}
+
+Status FileDecoder::loadSection(size_t index, Payload& out) {
+  const SectionInfo& s = info_.sections[index];
+  std::vector<uint8_t> scratch;
+  const uint8_t* stored = nullptr;
+  LSVDAG_RETURN_IF_ERROR(verifySection(index, scratch, &stored));
   if (s.compression == kCompressionRaw) {
     if (scratch.empty()) {
       out.data = stored;
@@ -757,16 +764,8 @@ Status FileDecoder::checkUnreadBytes() {
   std::vector<uint8_t> scratch;
   for (size_t i = 0; i < info_.sections.size(); ++i) {
     if (verified_[i]) continue;
-    const SectionInfo& s = info_.sections[i];
     const uint8_t* stored = nullptr;
-    LSVDAG_RETURN_IF_ERROR(src_.view(s.offset, s.storedLength, scratch, &stored));
-    const uint64_t computed = xxh64(stored, static_cast<size_t>(s.storedLength));
-    if (computed != s.checksum) {
-      return corrupt(sectionName(i) + ": checksum mismatch: stored " + hex(s.checksum) +
-                     ", computed " + hex(computed) + " over bytes " + num(s.offset) + ".." +
-                     num(s.offset + s.storedLength) + " (exclusive)");
-    }
-    verified_[i] = true;
+    LSVDAG_RETURN_IF_ERROR(verifySection(i, scratch, &stored));
   }
   // Padding before section `next` (or after the last one when next == n).
   const size_t n = info_.sections.size();

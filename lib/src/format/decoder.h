@@ -95,6 +95,8 @@ class FileDecoder {
   /// "at byte N" for a position inside a section's decoded bytes.
   std::string at(size_t index, uint64_t pos) const;
   Status loadSection(size_t index, Payload& out);
+  // Views section `index`'s stored bytes and checks them against its checksum.
+  Status verifySection(size_t index, std::vector<uint8_t>& scratch, const uint8_t** stored);
   Status decodeGrid(const Payload& p);
   Status decodeLevels(const Payload& p);
   Status decodeMeta(const Payload& p);
