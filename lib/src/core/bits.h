@@ -5,8 +5,20 @@
 
 namespace lsvdag::detail {
 
-inline int popcount8(uint8_t v) { return __builtin_popcount(v); }
-inline int popcount64(uint64_t v) { return __builtin_popcountll(v); }
+// Without a popcount instruction in the target (the x86-64 baseline has
+// none), __builtin_popcountll becomes a library call; the SWAR count is
+// several times faster than that call in the hot loops of the lossy pass.
+inline int popcount64(uint64_t v) {
+#if defined(__POPCNT__) || defined(__aarch64__)
+  return __builtin_popcountll(v);
+#else
+  v = v - ((v >> 1) & 0x5555555555555555ULL);
+  v = (v & 0x3333333333333333ULL) + ((v >> 2) & 0x3333333333333333ULL);
+  v = (v + (v >> 4)) & 0x0f0f0f0f0f0f0f0fULL;
+  return static_cast<int>((v * 0x0101010101010101ULL) >> 56);
+#endif
+}
+inline int popcount8(uint8_t v) { return popcount64(v); }
 
 /// Spreads the low 21 bits of v so that bit k lands on bit 3k.
 inline uint64_t spreadBits3(uint64_t v) {

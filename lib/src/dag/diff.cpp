@@ -1,7 +1,7 @@
 #include "lsvdag/diff.h"
 
+#include <algorithm>
 #include <string>
-#include <unordered_map>
 
 #include "core/bits.h"
 
@@ -28,6 +28,46 @@ std::vector<std::vector<uint64_t>> subtreeVoxelCounts(const Dag& dag) {
 
 namespace {
 
+// Memo of the walk: node pair -> differing voxels, open addressing. Keys are
+// (x << 32 | y) with ids < 2^32 - 1, so all-ones never occurs as a key.
+class PairMemo {
+ public:
+  static constexpr uint64_t kEmpty = UINT64_MAX;
+
+  const uint64_t* find(uint64_t key) const {
+    if (keys_.empty()) return nullptr;
+    for (size_t i = detail::mix64(key) & mask_;; i = (i + 1) & mask_) {
+      if (keys_[i] == key) return &values_[i];
+      if (keys_[i] == kEmpty) return nullptr;
+    }
+  }
+
+  void insert(uint64_t key, uint64_t value) {
+    if ((size_ + 1) * 2 > keys_.size()) grow();
+    size_t i = detail::mix64(key) & mask_;
+    while (keys_[i] != kEmpty) i = (i + 1) & mask_;
+    keys_[i] = key;
+    values_[i] = value;
+    ++size_;
+  }
+
+ private:
+  void grow() {
+    std::vector<uint64_t> keys(std::max<size_t>(64, keys_.size() * 2), kEmpty);
+    std::vector<uint64_t> values(keys.size());
+    keys.swap(keys_);
+    values.swap(values_);
+    mask_ = keys_.size() - 1;
+    size_ = 0;
+    for (size_t i = 0; i < keys.size(); ++i) {
+      if (keys[i] != kEmpty) insert(keys[i], values[i]);
+    }
+  }
+
+  std::vector<uint64_t> keys_, values_;
+  size_t mask_ = 0, size_ = 0;
+};
+
 class PairWalk {
  public:
   PairWalk(const Dag& a, const Dag& b)
@@ -40,9 +80,12 @@ class PairWalk {
   uint64_t differing(int h, uint32_t x, uint32_t y) {
     if (h == kLeafHeight)
       return static_cast<uint64_t>(detail::popcount64(a_.leaves[x] ^ b_.leaves[y]));
+    // Height 3 is at most eight popcounts: cheaper to redo than to look up.
     const uint64_t key = static_cast<uint64_t>(x) << 32 | y;
-    auto& memo = memo_[static_cast<size_t>(h)];
-    if (auto it = memo.find(key); it != memo.end()) return it->second;
+    PairMemo& memo = memo_[static_cast<size_t>(h)];
+    if (h > 3) {
+      if (const uint64_t* known = memo.find(key)) return *known;
+    }
     const InteriorLevel& la = a_.level(h);
     const InteriorLevel& lb = b_.level(h);
     const uint8_t ma = la.masks[x], mb = lb.masks[y];
@@ -58,7 +101,7 @@ class PairWalk {
         d += countB_[static_cast<size_t>(h - 1)][lb.children[cb++]];
       }
     }
-    memo.emplace(key, d);
+    if (h > 3) memo.insert(key, d);
     return d;
   }
 
@@ -77,7 +120,7 @@ class PairWalk {
   const Dag& a_;
   const Dag& b_;
   std::vector<std::vector<uint64_t>> countA_, countB_;
-  std::vector<std::unordered_map<uint64_t, uint64_t>> memo_;  // per height
+  std::vector<PairMemo> memo_;  // per height
 };
 
 }  // namespace
