@@ -6,7 +6,13 @@ namespace lsvdag::detail {
 
 std::vector<std::pair<uint32_t, uint32_t>> oneBitFlipPairs(const std::vector<uint64_t>& words) {
   std::vector<std::pair<uint32_t, uint32_t>> pairs;
-  for (size_t i = 0; i < words.size(); ++i) {
+  oneBitFlipPairs(words, 0, words.size(), pairs);
+  return pairs;
+}
+
+void oneBitFlipPairs(const std::vector<uint64_t>& words, size_t begin, size_t end,
+                     std::vector<std::pair<uint32_t, uint32_t>>& pairs) {
+  for (size_t i = begin; i < end; ++i) {
     const uint64_t w = words[i];
     for (int b = 0; b < 64; ++b) {
       const uint64_t flipped = w ^ (uint64_t{1} << b);
@@ -18,7 +24,6 @@ std::vector<std::pair<uint32_t, uint32_t>> oneBitFlipPairs(const std::vector<uin
       }
     }
   }
-  return pairs;
 }
 
 }  // namespace lsvdag::detail

@@ -4,6 +4,7 @@
 // all pairs.
 #pragma once
 
+#include <cstddef>
 #include <cstdint>
 #include <utility>
 #include <vector>
@@ -14,5 +15,10 @@ namespace lsvdag::detail {
 /// each unordered pair once with words[i] < words[j], ordered by (i, then the
 /// flipped bit). `words` must be sorted ascending and unique.
 std::vector<std::pair<uint32_t, uint32_t>> oneBitFlipPairs(const std::vector<uint64_t>& words);
+
+/// The pairs of oneBitFlipPairs() whose first index lies in [begin, end),
+/// appended to `out` in the same order (for splitting the search into blocks).
+void oneBitFlipPairs(const std::vector<uint64_t>& words, size_t begin, size_t end,
+                     std::vector<std::pair<uint32_t, uint32_t>>& out);
 
 }  // namespace lsvdag::detail

@@ -1,0 +1,491 @@
+// The lossy pass (DESIGN.md §5): per height, bottom up, a similarity graph
+// of the candidates, its islands, Markov clustering, representatives; then
+// one rewiring of the lossless Dag, the lossless re-merge and canonical order.
+//
+// Why the whole pass can compare subtrees of the input Dag: a node whose
+// subtree holds a replaced node or a representative is frozen, so every
+// candidate's subtree is unchanged. For the same reason the regions that
+// merges change are disjoint, and the error of any set of merges is exactly
+// the sum over its members of ERC(member) × distance(member, representative).
+// The error budget relies on that; the final exact walk checks it.
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <functional>
+#include <numeric>
+#include <string>
+#include <unordered_map>
+
+#include "core/bits.h"
+#include "core/parallel.h"
+#include "lossy/islands.h"
+#include "lossy/leaf_similarity.h"
+#include "lossy/markov_clustering.h"
+#include "lossy/reference_counts.h"
+#include "lossy/representatives.h"
+#include "lossy/subtree_distance.h"
+#include "lossy/topology_hash.h"
+#include "lsvdag/diff.h"
+#include "lsvdag/lossy.h"
+
+namespace lsvdag {
+
+uint64_t similarityThreshold(int height, double diffFactor) {
+  if (height <= kLeafHeight) return 1;
+  const double m = std::round(static_cast<double>(height) * height * diffFactor);
+  if (!(m >= 0)) return 0;
+  return m >= 1e18 ? uint64_t{1000000000000000000} : static_cast<uint64_t>(m);
+}
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+using detail::WeightedEdge;
+__extension__ typedef unsigned __int128 Uint128;
+
+double secondsSince(Clock::time_point t0) {
+  return std::chrono::duration<double>(Clock::now() - t0).count();
+}
+
+// One member replaced by its cluster's representative.
+struct Merge {
+  int height;
+  uint32_t member;
+  uint32_t rep;
+  uint64_t distance;  // voxel difference of the two subtrees
+};
+
+Status checkOptions(const LossyOptions& o) {
+  if (!std::isfinite(o.diffFactor) || o.diffFactor < 0)
+    return invalidArgument("the difference factor must be a finite number >= 0, got " +
+                           std::to_string(o.diffFactor));
+  if (!std::isfinite(o.inflation) || o.inflation <= 1.0)
+    return invalidArgument("the inflation must be a finite number > 1, got " +
+                           std::to_string(o.inflation));
+  if (o.maxRefCount < 1) return invalidArgument("the maximum reference count must be at least 1");
+  if (!std::isfinite(o.maxError))
+    return invalidArgument("the error budget must be a finite fraction (negative: no budget)");
+  if (o.threads < 0) return invalidArgument("threads must be >= 0");
+  return Status::ok();
+}
+
+// This height's share of the paper's size accounting (DESIGN.md §6); the
+// distinct 2³ bricks are counted with the leaves.
+uint64_t paperBytesAt(const Dag& dag, int h) {
+  if (dag.empty() || h < kLeafHeight || h > dag.levels) return 0;
+  uint64_t words = 0;
+  if (h == kLeafHeight) {
+    bool brick[256] = {};
+    for (uint64_t w : dag.leaves) {
+      words += 1;
+      for (int i = 0; i < 8; ++i) {
+        const uint8_t b = static_cast<uint8_t>(w >> (8 * i));
+        if (b) {
+          ++words;
+          brick[b] = true;
+        }
+      }
+    }
+    for (bool b : brick) words += b ? 1 : 0;
+  } else {
+    const InteriorLevel& l = dag.level(h);
+    words = l.nodeCount() + l.children.size();
+  }
+  return 4 * words;
+}
+
+uint64_t nodePaperBytes(const Dag& dag, int h, uint32_t id) {
+  if (h == kLeafHeight) {
+    const uint64_t w = dag.leaves[id];
+    uint64_t words = 1;
+    for (int i = 0; i < 8; ++i) words += ((w >> (8 * i)) & 0xff) ? 1 : 0;
+    return 4 * words;
+  }
+  const InteriorLevel& l = dag.level(h);
+  return 4 * (1 + l.firstChild[id + 1] - l.firstChild[id]);
+}
+
+// Bytes that become unreachable when every occurrence of `member` is
+// replaced: the member and each descendant all of whose occurrences lie
+// inside the member's occurrences.
+uint64_t exclusiveBytes(const Dag& dag, const std::vector<std::vector<uint64_t>>& erc, int h,
+                        uint32_t member) {
+  const uint64_t base = erc[static_cast<size_t>(h)][member];
+  uint64_t bytes = nodePaperBytes(dag, h, member);
+  std::vector<std::pair<uint32_t, uint64_t>> here{{member, 1}}, below;
+  for (int k = h; k > kLeafHeight && !here.empty(); --k) {
+    const InteriorLevel& l = dag.level(k);
+    below.clear();
+    for (const auto& [node, count] : here) {
+      for (uint32_t c = l.firstChild[node]; c < l.firstChild[node + 1]; ++c)
+        below.emplace_back(l.children[c], count);
+    }
+    std::sort(below.begin(), below.end());
+    size_t out = 0;
+    for (size_t i = 0; i < below.size();) {
+      uint64_t count = 0;
+      size_t j = i;
+      for (; j < below.size() && below[j].first == below[i].first; ++j) count += below[j].second;
+      below[out++] = {below[i].first, count};
+      i = j;
+    }
+    below.resize(out);
+    here.clear();
+    // Only exclusive nodes can have exclusive descendants.
+    for (const auto& [node, count] : below) {
+      if (count * base != erc[static_cast<size_t>(k - 1)][node]) continue;
+      bytes += nodePaperBytes(dag, k - 1, node);
+      here.emplace_back(node, count);
+    }
+  }
+  return bytes;
+}
+
+// Compares row i of the height-3 candidates with rows i+1 .. end-1 of its
+// topology group and calls found(j, d) for each within m voxels. `words`
+// holds eight leaf words per row, `shapes` each row's exact topology.
+using FoundPair = std::function<void(size_t, uint64_t)>;
+template <int (*Popcount)(uint64_t)>
+inline void compareRows(const uint64_t* words, const uint64_t* shapes, size_t i, size_t end,
+                        uint64_t m, const FoundPair& found) {
+  const uint64_t* a = words + i * 8;
+  for (size_t j = i + 1; j < end; ++j) {
+    if (shapes[j] != shapes[i]) continue;  // a topology hash collision
+    const uint64_t* b = words + j * 8;
+    uint64_t d = 0;
+    for (int o = 0; o < 8; ++o) d += static_cast<uint64_t>(Popcount(a[o] ^ b[o]));
+    if (d <= m) found(j, d);
+  }
+}
+using Height3Rows = void (*)(const uint64_t*, const uint64_t*, size_t, size_t, uint64_t,
+                             const FoundPair&);
+
+void compareRowsPortable(const uint64_t* words, const uint64_t* shapes, size_t i, size_t end,
+                         uint64_t m, const FoundPair& found) {
+  compareRows<detail::popcount64>(words, shapes, i, end, m, found);
+}
+
+#if defined(__x86_64__) && !defined(__POPCNT__)
+// The same loop with the popcount instruction, for processors that have it.
+__attribute__((target("popcnt"))) inline int hardwarePopcount(uint64_t v) {
+  return __builtin_popcountll(v);
+}
+__attribute__((target("popcnt"))) void compareRowsPopcnt(const uint64_t* words,
+                                                         const uint64_t* shapes, size_t i,
+                                                         size_t end, uint64_t m,
+                                                         const FoundPair& found) {
+  const uint64_t* a = words + i * 8;
+  for (size_t j = i + 1; j < end; ++j) {
+    if (shapes[j] != shapes[i]) continue;
+    const uint64_t* b = words + j * 8;
+    uint64_t d = 0;
+    for (int o = 0; o < 8; ++o) d += static_cast<uint64_t>(hardwarePopcount(a[o] ^ b[o]));
+    if (d <= m) found(j, d);
+  }
+}
+Height3Rows height3Rows() {
+  return __builtin_cpu_supports("popcnt") ? compareRowsPopcnt : compareRowsPortable;
+}
+#else
+Height3Rows height3Rows() { return compareRowsPortable; }
+#endif
+
+// Similarity graph of one height: edges between candidate indices.
+std::vector<WeightedEdge> similarityEdges(const Dag& dag, int h, const std::vector<uint32_t>& cand,
+                                          const std::vector<uint64_t>& topo, uint64_t m,
+                                          int threads, uint64_t& comparisons) {
+  std::vector<WeightedEdge> edges;
+  if (cand.size() < 2) return edges;
+  const double weightScale = 1.0 / static_cast<double>(m + 1);
+  constexpr size_t kBlock = 4096;
+  if (h == kLeafHeight) {
+    // Candidate words sorted; a pair must also keep the leaves' block masks equal.
+    std::vector<std::pair<uint64_t, uint32_t>> sorted(cand.size());
+    for (size_t i = 0; i < cand.size(); ++i)
+      sorted[i] = {dag.leaves[cand[i]], static_cast<uint32_t>(i)};
+    std::sort(sorted.begin(), sorted.end());
+    std::vector<uint64_t> words(sorted.size());
+    for (size_t i = 0; i < sorted.size(); ++i) words[i] = sorted[i].first;
+    comparisons = 64 * words.size();  // one-bit flips looked up
+    const size_t blocks = (words.size() + kBlock - 1) / kBlock;
+    std::vector<std::vector<WeightedEdge>> parts(blocks);
+    const double w = 1.0 - weightScale;
+    detail::parallelBlocks(words.size(), kBlock, threads, [&](size_t begin, size_t end) {
+      std::vector<std::pair<uint32_t, uint32_t>> pairs;
+      detail::oneBitFlipPairs(words, begin, end, pairs);
+      std::vector<WeightedEdge>& part = parts[begin / kBlock];
+      for (const auto& [i, j] : pairs) {
+        if (detail::blockMask(words[i]) != detail::blockMask(words[j])) continue;
+        uint32_t a = sorted[i].second, b = sorted[j].second;
+        if (a > b) std::swap(a, b);
+        part.push_back({a, b, w});
+      }
+    });
+    for (auto& part : parts) edges.insert(edges.end(), part.begin(), part.end());
+    return edges;
+  }
+  // Group candidates by topology hash; compare every pair inside a group.
+  std::vector<std::pair<uint64_t, uint32_t>> sorted(cand.size());
+  for (size_t i = 0; i < cand.size(); ++i) sorted[i] = {topo[cand[i]], static_cast<uint32_t>(i)};
+  std::sort(sorted.begin(), sorted.end());
+  std::vector<uint32_t> groupEnd(sorted.size());
+  for (size_t i = sorted.size(); i-- > 0;) {
+    groupEnd[i] = (i + 1 < sorted.size() && sorted[i + 1].first == sorted[i].first)
+                      ? groupEnd[i + 1]
+                      : static_cast<uint32_t>(i + 1);
+    comparisons += groupEnd[i] - i - 1;
+  }
+  const size_t block = 256;
+  const size_t blocks = (sorted.size() + block - 1) / block;
+  std::vector<std::vector<WeightedEdge>> parts(blocks);
+  if (h == 3) {
+    // Where most comparisons happen: each candidate's eight leaf words side
+    // by side (zero where a child is absent) and its exact topology, the
+    // block masks of the eight leaves, so a comparison is eight popcounts.
+    const InteriorLevel& l = dag.level(3);
+    std::vector<uint64_t> words(sorted.size() * 8, 0), shapes(sorted.size(), 0);
+    for (size_t i = 0; i < sorted.size(); ++i) {
+      const uint32_t n = cand[sorted[i].second];
+      uint32_t c = l.firstChild[n];
+      for (int o = 0; o < 8; ++o) {
+        if (!(l.masks[n] >> o & 1)) continue;
+        const uint64_t w = dag.leaves[l.children[c++]];
+        words[i * 8 + static_cast<size_t>(o)] = w;
+        shapes[i] |= static_cast<uint64_t>(detail::blockMask(w)) << (8 * o);
+      }
+    }
+    const Height3Rows rows = height3Rows();
+    detail::parallelBlocks(sorted.size(), block, threads, [&](size_t begin, size_t end) {
+      std::vector<WeightedEdge>& part = parts[begin / block];
+      for (size_t i = begin; i < end; ++i) {
+        rows(words.data(), shapes.data(), i, groupEnd[i], m, [&](size_t j, uint64_t d) {
+          const uint32_t a = sorted[i].second, b = sorted[j].second;
+          const double weight = 1.0 - static_cast<double>(d) * weightScale;
+          part.push_back({std::min(a, b), std::max(a, b), weight});
+        });
+      }
+    });
+  } else {
+    detail::parallelBlocks(sorted.size(), block, threads, [&](size_t begin, size_t end) {
+      std::vector<WeightedEdge>& part = parts[begin / block];
+      for (size_t i = begin; i < end; ++i) {
+        const uint32_t a = sorted[i].second;
+        for (size_t j = i + 1; j < groupEnd[i]; ++j) {
+          const uint32_t b = sorted[j].second;
+          const uint64_t d = detail::subtreeDistance(dag, h, cand[a], cand[b], m);
+          if (d > m) continue;  // too far apart, or a hash collision
+          const double weight = 1.0 - static_cast<double>(d) * weightScale;
+          part.push_back({std::min(a, b), std::max(a, b), weight});
+        }
+      }
+    });
+  }
+  for (auto& part : parts) edges.insert(edges.end(), part.begin(), part.end());
+  return edges;
+}
+
+// Clusters one height's islands and returns its merges, ordered by island.
+std::vector<Merge> clusterHeight(const Dag& dag, int h, const std::vector<uint32_t>& cand,
+                                 const std::vector<detail::Island>& islands, uint64_t m,
+                                 const LossyOptions& options, int threads, uint64_t& clusters) {
+  std::vector<std::vector<Merge>> perIsland(islands.size());
+  std::vector<uint64_t> clusterCounts(islands.size(), 0);
+  detail::MclOptions mcl;
+  mcl.inflation = options.inflation;
+  detail::parallelBlocks(islands.size(), 16, threads, [&](size_t begin, size_t end) {
+    for (size_t k = begin; k < end; ++k) {
+      const detail::Island& island = islands[k];
+      const uint32_t n = static_cast<uint32_t>(island.vertices.size());
+      std::vector<uint32_t> cluster =
+          n == 2 ? std::vector<uint32_t>{0, 0} : detail::markovClusters(n, island.edges, mcl);
+      const std::vector<uint32_t> reps = detail::chooseRepresentatives(cluster, island.edges);
+      std::vector<uint32_t> size(reps.size(), 0);
+      for (uint32_t c : cluster) ++size[c];
+      for (uint32_t s : size) clusterCounts[k] += s >= 2 ? 1 : 0;
+      for (uint32_t v = 0; v < n; ++v) {
+        const uint32_t r = reps[cluster[v]];
+        if (r == v) continue;
+        const uint32_t member = cand[island.vertices[v]], rep = cand[island.vertices[r]];
+        const uint64_t d = detail::subtreeDistance(dag, h, member, rep);
+        if (d == detail::kTopologyDiffers) continue;  // cannot happen inside an island
+        if (options.strict && d > m) continue;
+        perIsland[k].push_back({h, member, rep, d});
+      }
+    }
+  });
+  std::vector<Merge> merges;
+  for (size_t k = 0; k < islands.size(); ++k) {
+    clusters += clusterCounts[k];
+    merges.insert(merges.end(), perIsland[k].begin(), perIsland[k].end());
+  }
+  return merges;
+}
+
+// The merges an error budget admits: best bytes saved per voxel changed first.
+std::vector<Merge> selectWithinBudget(const Dag& dag, const std::vector<std::vector<uint64_t>>& erc,
+                                      const std::vector<Merge>& merges, uint64_t allowed,
+                                      int threads) {
+  if (merges.empty()) return {};
+  std::vector<uint64_t> saved(merges.size());
+  detail::parallelBlocks(merges.size(), 1024, threads, [&](size_t begin, size_t end) {
+    for (size_t i = begin; i < end; ++i)
+      saved[i] = exclusiveBytes(dag, erc, merges[i].height, merges[i].member);
+  });
+  auto cost = [&](size_t i) {
+    return erc[static_cast<size_t>(merges[i].height)][merges[i].member] * merges[i].distance;
+  };
+  std::vector<size_t> order;
+  order.reserve(merges.size());
+  for (size_t i = 0; i < merges.size(); ++i) order.push_back(i);
+  // saved[a] / cost(a) > saved[b] / cost(b), compared exactly in 128 bits.
+  std::sort(order.begin(), order.end(), [&](size_t a, size_t b) {
+    const Uint128 lhs = static_cast<Uint128>(saved[a]) * cost(b);
+    const Uint128 rhs = static_cast<Uint128>(saved[b]) * cost(a);
+    if (lhs != rhs) return lhs > rhs;
+    return a < b;  // merges are ordered by height, then island
+  });
+  std::vector<char> keep(merges.size(), 0);
+  uint64_t used = 0;
+  for (size_t i : order) {
+    const uint64_t c = cost(i);
+    if (c > allowed - used) continue;
+    used += c;
+    keep[i] = 1;
+  }
+  std::vector<Merge> kept;
+  for (size_t i = 0; i < merges.size(); ++i) {
+    if (keep[i]) kept.push_back(merges[i]);
+  }
+  return kept;
+}
+
+// The largest voxel count whose share of `voxels` does not exceed `fraction`.
+uint64_t allowedVoxels(double fraction, uint64_t voxels) {
+  if (fraction <= 0 || voxels == 0) return 0;
+  const long double v = static_cast<long double>(fraction) * static_cast<long double>(voxels);
+  uint64_t k = v >= 1.8e19L ? UINT64_MAX : static_cast<uint64_t>(v);
+  while (k > 0 && static_cast<double>(k) / static_cast<double>(voxels) > fraction) --k;
+  return k;
+}
+
+}  // namespace
+
+Result<LossyResult> compressLossy(const Dag& dag, const LossyOptions& options) {
+  LSVDAG_RETURN_IF_ERROR(checkOptions(options));
+  if (!isCanonical(dag))
+    return invalidArgument("the lossy pass needs a canonical Dag (see reduce())");
+  const int threads = detail::resolveThreads(options.threads);
+  LossyResult result;
+  LossyReport& report = result.report;
+  report.voxels = voxelCount(dag);
+  if (dag.empty() || dag.levels <= kLeafHeight + 1) {
+    result.dag = dag;
+    return result;
+  }
+  const int top = dag.levels - 1;  // the root is never clustered
+  const auto erc = detail::effectiveRefCounts(dag);
+  const auto topo = detail::topologyHashes(dag);
+
+  // affected[id] at the previous height: replaced, a representative, or frozen.
+  std::vector<uint8_t> affected, affectedBelow;
+  std::vector<Merge> merges;
+  for (int h = kLeafHeight; h <= top; ++h) {
+    LossyHeightReport hr;
+    hr.height = h;
+    hr.nodes = dag.nodeCount(h);
+    const uint64_t m = similarityThreshold(h, options.diffFactor);
+    const auto t0 = Clock::now();
+
+    // Candidates: rare and not frozen (a child was affected one height below).
+    affected.assign(dag.nodeCount(h), 0);
+    if (h > kLeafHeight) {
+      const InteriorLevel& l = dag.level(h);
+      for (uint32_t n = 0; n < l.nodeCount(); ++n) {
+        for (uint32_t c = l.firstChild[n]; c < l.firstChild[n + 1]; ++c) {
+          if (affectedBelow[l.children[c]]) {
+            affected[n] = 1;
+            break;
+          }
+        }
+      }
+    }
+    std::vector<uint32_t> cand;
+    for (uint32_t n = 0; n < dag.nodeCount(h); ++n) {
+      if (!affected[n] && erc[static_cast<size_t>(h)][n] <= options.maxRefCount) cand.push_back(n);
+    }
+    hr.candidates = cand.size();
+
+    const std::vector<WeightedEdge> edges =
+        similarityEdges(dag, h, cand, topo[static_cast<size_t>(h)], m, threads, hr.comparisons);
+    hr.edges = edges.size();
+    hr.similaritySeconds = secondsSince(t0);
+
+    const auto t1 = Clock::now();
+    const std::vector<detail::Island> islands =
+        detail::findIslands(static_cast<uint32_t>(cand.size()), edges);
+    hr.islands = islands.size();
+    for (const detail::Island& island : islands)
+      hr.largestIsland = std::max<uint64_t>(hr.largestIsland, island.vertices.size());
+    std::vector<Merge> here =
+        clusterHeight(dag, h, cand, islands, m, options, threads, hr.clusters);
+    for (const Merge& mg : here) {
+      affected[mg.member] = 1;
+      affected[mg.rep] = 1;
+    }
+    merges.insert(merges.end(), here.begin(), here.end());
+    hr.clusteringSeconds = secondsSince(t1);
+    report.heights.push_back(hr);
+    affectedBelow.swap(affected);
+
+    if (options.progress &&
+        !options.progress({"lossy", static_cast<uint64_t>(h - 1), static_cast<uint64_t>(top - 1)}))
+      return cancelled("the lossy pass was cancelled");
+  }
+
+  const auto t2 = Clock::now();
+  if (options.maxError >= 0) {
+    merges = selectWithinBudget(dag, erc, merges, allowedVoxels(options.maxError, report.voxels),
+                                threads);
+  }
+  // Rewire: every reference to a member now points at its representative.
+  Dag rewired = dag;
+  {
+    std::vector<uint32_t> map;
+    int mapHeight = -1;
+    auto applyMap = [&] {
+      if (mapHeight < 0) return;
+      for (uint32_t& c : rewired.level(mapHeight + 1).children) c = map[c];
+    };
+    for (const Merge& mg : merges) {
+      if (mg.height != mapHeight) {
+        applyMap();
+        mapHeight = mg.height;
+        map.resize(dag.nodeCount(mapHeight));
+        std::iota(map.begin(), map.end(), 0u);
+      }
+      map[mg.member] = mg.rep;
+    }
+    applyMap();
+  }
+  for (const Merge& mg : merges) {
+    LossyHeightReport& hr = report.heights[static_cast<size_t>(mg.height - kLeafHeight)];
+    ++hr.replaced;
+    hr.voxelsChanged += erc[static_cast<size_t>(mg.height)][mg.member] * mg.distance;
+  }
+  report.merges = merges.size();
+  result.dag = reduce(rewired);
+  report.rewiringSeconds = secondsSince(t2);
+
+  for (LossyHeightReport& hr : report.heights) {
+    hr.nodesAfter = result.dag.nodeCount(hr.height);
+    hr.paperBytesBefore = paperBytesAt(dag, hr.height);
+    hr.paperBytesAfter = paperBytesAt(result.dag, hr.height);
+  }
+  const auto t3 = Clock::now();
+  LSVDAG_ASSIGN_OR_RETURN(const VoxelDiff diff, diffVoxels(dag, result.dag));
+  report.voxelsChanged = diff.differing;
+  report.measureSeconds = secondsSince(t3);
+  return result;
+}
+
+}  // namespace lsvdag

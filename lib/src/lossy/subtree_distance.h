@@ -1,0 +1,22 @@
+// Voxel difference of two subtrees of equal topology (DESIGN.md §5.5), by
+// simultaneous descent with early abort.
+#pragma once
+
+#include <cstdint>
+
+#include "lsvdag/dag.h"
+
+namespace lsvdag::detail {
+
+/// Returned when the two subtrees differ above their 2³ bricks.
+constexpr uint64_t kTopologyDiffers = UINT64_MAX;
+
+/// Hamming distance between the voxel sets of nodes a and b of height h.
+/// Returns kTopologyDiffers when their child masks (or, at leaves, their
+/// block masks) differ anywhere. Stops early and returns some value > limit
+/// once the distance is known to exceed `limit`. Identical children are
+/// skipped without descending.
+uint64_t subtreeDistance(const Dag& dag, int h, uint32_t a, uint32_t b,
+                         uint64_t limit = UINT64_MAX - 1);
+
+}  // namespace lsvdag::detail

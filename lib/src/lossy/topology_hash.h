@@ -1,0 +1,31 @@
+// Topology hash (DESIGN.md §5.5): equal for two subtrees of one height
+// exactly when their structure above the 2³ bricks is equal (up to 64-bit
+// hash collisions, which subtreeDistance() rules out by comparing masks).
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include "lsvdag/dag.h"
+
+namespace lsvdag::detail {
+
+/// Which of a leaf's eight 2³ blocks are non-empty: bit i for block i.
+inline uint8_t blockMask(uint64_t leaf) {
+  uint8_t m = 0;
+  for (int i = 0; i < 8; ++i) {
+    if ((leaf >> (8 * i)) & 0xff) m = static_cast<uint8_t>(m | (1u << i));
+  }
+  return m;
+}
+
+/// T of one leaf: a hash of its block mask.
+uint64_t leafTopologyHash(uint64_t leaf);
+
+/// T of one interior node from its child mask and its children's T, in octant order.
+uint64_t interiorTopologyHash(uint8_t mask, const uint64_t* childHashes, int count);
+
+/// T for every node: hashes[h][id] for heights 2..levels (0 and 1 empty).
+std::vector<std::vector<uint64_t>> topologyHashes(const Dag& dag);
+
+}  // namespace lsvdag::detail

@@ -1,0 +1,306 @@
+// The whole lossy pass on small scenes: exact error, the error budget,
+// where changes may happen, determinism, options and cancellation.
+#include <cmath>
+#include <set>
+
+#include "lsvdag/diff.h"
+#include "lsvdag/lossy.h"
+#include "support/test_support.h"
+
+namespace lsvdag::testing {
+namespace {
+
+using VoxelSet = std::set<Voxel>;
+
+VoxelSet voxelsOf(const Dag& dag) {
+  VoxelSet s;
+  forEachVoxel(dag, [&](uint32_t x, uint32_t y, uint32_t z) { s.insert({x, y, z}); });
+  return s;
+}
+
+uint64_t bruteForceDifference(const VoxelSet& a, const VoxelSet& b) {
+  uint64_t d = 0;
+  for (const Voxel& v : a) d += b.count(v) ? 0 : 1;
+  for (const Voxel& v : b) d += a.count(v) ? 0 : 1;
+  return d;
+}
+
+// A noisy shell: surface-like, so that many subtrees are rare and similar.
+std::vector<Voxel> noisyShell(int levels, uint64_t seed, double noise = 0.15) {
+  Rng rng(seed);
+  const double side = static_cast<double>(1u << levels);
+  const double c = side / 2, r = side * 0.38;
+  std::vector<Voxel> voxels;
+  for (uint32_t x = 0; x < (1u << levels); ++x) {
+    for (uint32_t y = 0; y < (1u << levels); ++y) {
+      for (uint32_t z = 0; z < (1u << levels); ++z) {
+        const double d = std::sqrt((x + 0.5 - c) * (x + 0.5 - c) + (y + 0.5 - c) * (y + 0.5 - c) +
+                                   (z + 0.5 - c) * (z + 0.5 - c));
+        const double wobble = 1.0 + 0.6 * std::sin(0.21 * x) * std::cos(0.17 * y);
+        if (std::fabs(d - r) < wobble && rng.uniform(0, 1) > noise) voxels.push_back({x, y, z});
+      }
+    }
+  }
+  return voxels;
+}
+
+LossyResult compress(const Dag& dag, const LossyOptions& options = {}) {
+  auto result = compressLossy(dag, options);
+  EXPECT_TRUE(result.isOk()) << result.status().message();
+  return result.isOk() ? std::move(result).value() : LossyResult{};
+}
+
+TEST(LossyPass, ExactErrorEqualsABruteForceDiff) {
+  for (int levels : {5, 6, 7}) {
+    for (double p : {0.5, 1.0, 3.0}) {
+      const Dag dag = buildFromVoxels(levels, noisyShell(levels, 100 + levels));
+      LossyOptions o;
+      o.diffFactor = p;
+      const LossyResult r = compress(dag, o);
+      ASSERT_TRUE(checkStructure(r.dag).isOk());
+      EXPECT_TRUE(isCanonical(r.dag));
+      const VoxelSet before = voxelsOf(dag), after = voxelsOf(r.dag);
+      const uint64_t brute = bruteForceDifference(before, after);
+      EXPECT_EQ(r.report.voxels, before.size());
+      EXPECT_EQ(r.report.voxelsChanged, brute) << "L=" << levels << " p=" << p;
+      // The per-height sums of ERC × distance account for every changed voxel.
+      uint64_t perHeight = 0, replaced = 0;
+      for (const LossyHeightReport& h : r.report.heights) {
+        perHeight += h.voxelsChanged;
+        replaced += h.replaced;
+      }
+      EXPECT_EQ(perHeight, brute);
+      EXPECT_EQ(replaced, r.report.merges);
+      // diffVoxels agrees with the same count.
+      auto diff = diffVoxels(dag, r.dag);
+      ASSERT_TRUE(diff.isOk());
+      EXPECT_EQ(diff.value().differing, brute);
+      if (levels >= 6 && p >= 1.0) {
+        EXPECT_GT(r.report.merges, 0u);
+        EXPECT_LT(r.dag.totalNodes(), dag.totalNodes());
+        EXPECT_GT(brute, 0u);
+      }
+    }
+  }
+}
+
+TEST(LossyPass, ChangesStayInsideBricksOfTheInput) {
+  for (uint64_t seed : {1, 2, 3}) {
+    const Dag dag = buildFromVoxels(7, noisyShell(7, seed, 0.3));
+    LossyOptions o;
+    o.diffFactor = 4.0;  // aggressive: many changes
+    o.maxRefCount = 3;
+    const LossyResult r = compress(dag, o);
+    const VoxelSet before = voxelsOf(dag), after = voxelsOf(r.dag);
+    std::set<Voxel> bricks;
+    for (const Voxel& v : before) bricks.insert({v[0] / 2, v[1] / 2, v[2] / 2});
+    uint64_t changed = 0;
+    for (const VoxelSet* s : {&before, &after}) {
+      const VoxelSet& other = s == &before ? after : before;
+      for (const Voxel& v : *s) {
+        if (other.count(v)) continue;
+        ++changed;
+        EXPECT_TRUE(bricks.count({v[0] / 2, v[1] / 2, v[2] / 2}))
+            << "voxel " << v[0] << "," << v[1] << "," << v[2] << " is in a new 2^3 brick";
+      }
+    }
+    EXPECT_GT(changed, 100u);
+    // And no brick disappears either: the set of occupied bricks is the same.
+    std::set<Voxel> bricksAfter;
+    for (const Voxel& v : after) bricksAfter.insert({v[0] / 2, v[1] / 2, v[2] / 2});
+    EXPECT_EQ(bricks, bricksAfter);
+  }
+}
+
+TEST(LossyPass, SameOutputForAnyThreadCount) {
+  const Dag dag = buildFromVoxels(7, noisyShell(7, 42));
+  LossyOptions o;
+  o.diffFactor = 2.0;
+  o.threads = 1;
+  const LossyResult one = compress(dag, o);
+  for (int t : {2, 3, 8}) {
+    o.threads = t;
+    const LossyResult many = compress(dag, o);
+    EXPECT_TRUE(identicalDags(one.dag, many.dag)) << t << " threads";
+    EXPECT_EQ(one.report.voxelsChanged, many.report.voxelsChanged);
+  }
+  EXPECT_GT(one.report.merges, 0u);
+}
+
+TEST(LossyPass, BudgetIsNeverPassed) {
+  const Dag dag = buildFromVoxels(7, noisyShell(7, 9));
+  LossyOptions o;
+  o.diffFactor = 2.0;
+  o.maxRefCount = 2;
+  const LossyResult all = compress(dag, o);
+  const double full = all.report.error();
+  ASSERT_GT(full, 0.0);
+  uint64_t lastBytes = dagSizes(dag).paperBytes;
+  uint64_t lastChanged = 0;
+  for (double fraction : {0.0, 0.1, 0.25, 0.5, 0.75, 1.0}) {
+    o.maxError = full * fraction;
+    const LossyResult r = compress(dag, o);
+    const uint64_t brute = bruteForceDifference(voxelsOf(dag), voxelsOf(r.dag));
+    EXPECT_EQ(r.report.voxelsChanged, brute);
+    EXPECT_LE(r.report.error(), o.maxError) << "budget " << o.maxError;
+    EXPECT_GE(r.report.voxelsChanged, lastChanged) << "a larger budget changes more";
+    const uint64_t bytes = dagSizes(r.dag).paperBytes;
+    if (fraction == 0.0) {
+      EXPECT_TRUE(identicalDags(r.dag, dag)) << "a zero budget changes nothing";
+    }
+    if (fraction >= 0.25) {
+      EXPECT_LT(bytes, dagSizes(dag).paperBytes);
+    }
+    lastBytes = bytes;
+    lastChanged = r.report.voxelsChanged;
+  }
+  // A budget at the full pass's error admits every merge: the same result.
+  o.maxError = 1.0;
+  EXPECT_TRUE(identicalDags(compress(dag, o).dag, all.dag));
+  (void)lastBytes;
+}
+
+TEST(LossyPass, BudgetKeepsTheBestMergesFirst) {
+  // At half the error of the full pass the budget should keep well over half
+  // of the full pass's saving: the best merges (bytes per voxel) come first.
+  const Dag dag = buildFromVoxels(7, noisyShell(7, 77));
+  LossyOptions o;
+  o.diffFactor = 2.0;
+  const LossyResult all = compress(dag, o);
+  o.maxError = all.report.error() / 2;
+  const LossyResult half = compress(dag, o);
+  const double input = static_cast<double>(dagSizes(dag).paperBytes);
+  const double savedAll = input - static_cast<double>(dagSizes(all.dag).paperBytes);
+  const double savedHalf = input - static_cast<double>(dagSizes(half.dag).paperBytes);
+  EXPECT_GT(savedHalf, 0.5 * savedAll);
+  EXPECT_LE(half.report.error(), o.maxError);
+}
+
+TEST(LossyPass, StrictReplacesOnlyMembersWithinTheThreshold) {
+  const Dag dag = buildFromVoxels(7, noisyShell(7, 5, 0.3));
+  LossyOptions o;
+  o.diffFactor = 3.0;
+  o.strict = true;
+  const LossyResult strict = compress(dag, o);
+  for (const LossyHeightReport& h : strict.report.heights) {
+    // With R = 1 each member appears once and differs by at most m voxels.
+    EXPECT_LE(h.voxelsChanged, h.replaced * similarityThreshold(h.height, o.diffFactor))
+        << "height " << h.height;
+  }
+  o.strict = false;
+  const LossyResult loose = compress(dag, o);
+  EXPECT_LE(strict.report.merges, loose.report.merges);
+  EXPECT_EQ(strict.report.voxelsChanged, bruteForceDifference(voxelsOf(dag), voxelsOf(strict.dag)));
+}
+
+TEST(LossyPass, MaxRefCountWidensTheCandidates) {
+  const Dag dag = buildFromVoxels(7, noisyShell(7, 12));
+  LossyOptions o;
+  const LossyResult r1 = compress(dag, o);
+  o.maxRefCount = 1000000;
+  const LossyResult rAll = compress(dag, o);
+  EXPECT_GE(rAll.report.heights[0].candidates, r1.report.heights[0].candidates);
+  EXPECT_EQ(rAll.report.heights[0].candidates, dag.nodeCount(2));
+}
+
+TEST(LossyPass, ReportCountsAreConsistent) {
+  const Dag dag = buildFromVoxels(7, noisyShell(7, 21));
+  const LossyResult r = compress(dag);
+  ASSERT_EQ(r.report.heights.size(), 5u);  // heights 2..6
+  for (size_t i = 0; i < r.report.heights.size(); ++i) {
+    const LossyHeightReport& h = r.report.heights[i];
+    EXPECT_EQ(h.height, static_cast<int>(i) + 2);
+    EXPECT_EQ(h.nodes, dag.nodeCount(h.height));
+    EXPECT_EQ(h.nodesAfter, r.dag.nodeCount(h.height));
+    EXPECT_LE(h.candidates, h.nodes);
+    EXPECT_LE(h.clusters, h.islands * h.largestIsland);
+    EXPECT_LE(h.replaced + h.clusters, h.candidates);
+    if (h.islands > 0) {
+      EXPECT_GE(h.largestIsland, 2u);
+    }
+    EXPECT_GE(h.similaritySeconds, 0.0);
+  }
+  uint64_t before = 0, after = 0;
+  for (const LossyHeightReport& h : r.report.heights) {
+    before += h.paperBytesBefore;
+    after += h.paperBytesAfter;
+  }
+  // The root's bytes are outside the per-height shares.
+  const uint64_t rootBytes = 4 * (1 + r.dag.level(7).children.size());
+  EXPECT_EQ(after + rootBytes, dagSizes(r.dag).paperBytes);
+  EXPECT_EQ(before + 4 * (1 + dag.level(7).children.size()), dagSizes(dag).paperBytes);
+}
+
+TEST(LossyPass, LosslessInputsWithoutSimilarSubtreesAreUnchanged) {
+  // One voxel: nothing to merge.
+  const Dag one = buildFromVoxels(5, {{3, 4, 5}});
+  const LossyResult r = compress(one);
+  EXPECT_TRUE(identicalDags(r.dag, one));
+  EXPECT_EQ(r.report.voxelsChanged, 0u);
+  // Empty scenes pass through.
+  Dag empty;
+  empty.levels = 6;
+  empty.interior.resize(4);
+  const LossyResult e = compress(empty);
+  EXPECT_TRUE(e.dag.empty());
+  EXPECT_EQ(e.report.error(), 0.0);
+}
+
+TEST(LossyPass, BadOptionsAndInputsAreErrors) {
+  const Dag dag = buildFromVoxels(5, noisyShell(5, 3));
+  auto expectInvalid = [&](const LossyOptions& o, const char* what) {
+    auto r = compressLossy(dag, o);
+    ASSERT_FALSE(r.isOk()) << what;
+    EXPECT_EQ(r.status().code(), StatusCode::kInvalidArgument) << what;
+    EXPECT_FALSE(r.status().message().empty());
+  };
+  LossyOptions o;
+  o.diffFactor = -1;
+  expectInvalid(o, "negative p");
+  o = {};
+  o.diffFactor = std::nan("");
+  expectInvalid(o, "NaN p");
+  o = {};
+  o.inflation = 1.0;
+  expectInvalid(o, "inflation 1");
+  o = {};
+  o.maxRefCount = 0;
+  expectInvalid(o, "R = 0");
+  o = {};
+  o.maxError = INFINITY;
+  expectInvalid(o, "infinite budget");
+  // A Dag that is not canonical.
+  Dag twice = dag;
+  twice.leaves.push_back(twice.leaves[0]);  // unreachable duplicate
+  auto r = compressLossy(twice, {});
+  ASSERT_FALSE(r.isOk());
+  EXPECT_EQ(r.status().code(), StatusCode::kInvalidArgument);
+}
+
+TEST(LossyPass, ProgressCanCancel) {
+  const Dag dag = buildFromVoxels(6, noisyShell(6, 8));
+  LossyOptions o;
+  int calls = 0;
+  o.progress = [&](const Progress& p) {
+    EXPECT_STREQ(p.phase, "lossy");
+    EXPECT_LE(p.done, p.total);
+    return ++calls < 2;
+  };
+  auto r = compressLossy(dag, o);
+  ASSERT_FALSE(r.isOk());
+  EXPECT_EQ(r.status().code(), StatusCode::kCancelled);
+  EXPECT_EQ(calls, 2);
+}
+
+TEST(LossyPass, Thresholds) {
+  EXPECT_EQ(similarityThreshold(2, 1.0), 1u);
+  EXPECT_EQ(similarityThreshold(2, 9.0), 1u);
+  EXPECT_EQ(similarityThreshold(3, 1.0), 9u);
+  EXPECT_EQ(similarityThreshold(5, 1.0), 25u);
+  EXPECT_EQ(similarityThreshold(4, 0.5), 8u);
+  EXPECT_EQ(similarityThreshold(3, 0.5), 5u);  // 4.5 rounds away from zero
+  EXPECT_EQ(similarityThreshold(3, 0.0), 0u);
+}
+
+}  // namespace
+}  // namespace lsvdag::testing
