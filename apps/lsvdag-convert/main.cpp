@@ -1,7 +1,9 @@
 // lsvdag-convert: meshes, OpenVDB grids and the paper tool's .svdag files to
 // .lsvdag, and .lsvdag back to .vdb and .svdag.
 #include <chrono>
+#include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <iostream>
 #include <optional>
 #include <string>
@@ -14,6 +16,7 @@
 #include "lsvdag/io/mesh_io.h"
 #include "lsvdag/io/svdag_io.h"
 #include "lsvdag/io/vdb_io.h"
+#include "lsvdag/lossy.h"
 #include "lsvdag/mesh.h"
 
 namespace {
@@ -75,7 +78,77 @@ struct Options {
   bool quiet = false, zstd = false;
   std::string grid, vdbVoxels, vdbType = "mask";
   std::optional<double> vdbThreshold;
+  bool lossy = false;
+  LossyOptions lossyOptions;
+  std::string maxError;  // a fraction or a percentage ("2%")
 };
+
+// "0.02" or "2%" -> 0.02; false when it is neither.
+bool parseFraction(const std::string& text, double& out) {
+  if (text.empty()) return false;
+  const bool percent = text.back() == '%';
+  const std::string number = percent ? text.substr(0, text.size() - 1) : text;
+  char* end = nullptr;
+  const double v = std::strtod(number.c_str(), &end);
+  if (number.empty() || end != number.c_str() + number.size() || !std::isfinite(v) || v < 0)
+    return false;
+  out = percent ? v / 100.0 : v;
+  return true;
+}
+
+// Shortest decimal text that reads back as the same double.
+std::string decimal(double v) {
+  char buf[40];
+  for (int digits = 6; digits <= 17; ++digits) {
+    std::snprintf(buf, sizeof buf, "%.*g", digits, v);
+    if (std::strtod(buf, nullptr) == v) break;
+  }
+  return buf;
+}
+
+void recordLossy(const LossyOptions& lo, const LossyReport& report, Metadata& meta) {
+  meta[kMetaError] = decimal(report.error());
+  meta[kMetaLossyDiffFactor] = decimal(lo.diffFactor);
+  meta[kMetaLossyInflation] = decimal(lo.inflation);
+  meta[kMetaLossyMaxRefCount] = std::to_string(lo.maxRefCount);
+  meta[kMetaLossyStrict] = lo.strict ? "true" : "false";
+  if (lo.maxError >= 0) {
+    meta[kMetaLossyMaxError] = decimal(lo.maxError);
+  } else {
+    meta.erase(kMetaLossyMaxError);
+  }
+  meta[kMetaLossyVoxelsChanged] = std::to_string(report.voxelsChanged);
+  meta[kMetaLossyVoxelsInput] = std::to_string(report.voxels);
+  std::string& options = meta[kMetaOptions];
+  options += std::string(options.empty() ? "" : " ") + "lossy=p:" + decimal(lo.diffFactor) +
+             ",r:" + decimal(lo.inflation) + ",R:" + std::to_string(lo.maxRefCount) +
+             (lo.strict ? ",strict" : "") +
+             (lo.maxError >= 0 ? ",max-error:" + decimal(lo.maxError) : "");
+}
+
+void writeLossyJson(app::JsonWriter& j, const LossyReport& r) {
+  j.key("lossy").beginObject();
+  j.key("voxels_input").value(r.voxels).key("voxels_changed").value(r.voxelsChanged);
+  j.key("error").value(r.error()).key("merges").value(r.merges);
+  j.key("rewiring_seconds").value(r.rewiringSeconds).key("measure_seconds").value(r.measureSeconds);
+  j.key("heights").beginArray();
+  for (const LossyHeightReport& h : r.heights) {
+    j.beginObject();
+    j.key("height").value(h.height).key("nodes").value(h.nodes);
+    j.key("candidates").value(h.candidates).key("comparisons").value(h.comparisons);
+    j.key("edges").value(h.edges);
+    j.key("islands").value(h.islands).key("largest_island").value(h.largestIsland);
+    j.key("clusters").value(h.clusters).key("replaced").value(h.replaced);
+    j.key("voxels_changed").value(h.voxelsChanged).key("nodes_after").value(h.nodesAfter);
+    j.key("paper_bytes_before").value(h.paperBytesBefore);
+    j.key("paper_bytes_after").value(h.paperBytesAfter);
+    j.key("similarity_seconds").value(h.similaritySeconds);
+    j.key("clustering_seconds").value(h.clusteringSeconds);
+    j.endObject();
+  }
+  j.endArray();
+  j.endObject();
+}
 
 // What the input became, plus what to say about it.
 struct Loaded {
@@ -251,6 +324,27 @@ int main(int argc, char** argv) {
                ".lsvdag output: compress the node section with zstd (not memory-mappable)");
   app.add_option("--stats-json", o.statsPath,
                  "Write statistics (counts, sizes, timings) as JSON to this file");
+  app.add_flag("--lossy", o.lossy,
+               "Run the lossy pass: merge similar rare subtrees (van der Laan et al. 2020). The "
+               "exact error is measured and stored in the file's metadata");
+  app.add_option("--diff-factor", o.lossyOptions.diffFactor,
+                 "--lossy: difference factor p; subtrees of height h are similar when they differ "
+                 "in at most round(h^2 p) voxels (default 1)")
+      ->check(CLI::NonNegativeNumber);
+  app.add_option("--inflation", o.lossyOptions.inflation,
+                 "--lossy: Markov clustering inflation r > 1; larger makes smaller clusters "
+                 "(default 2)");
+  app.add_option("--max-refcount", o.lossyOptions.maxRefCount,
+                 "--lossy: merge only subtrees that appear at most N times in the scene "
+                 "(default 1)")
+      ->check(CLI::PositiveNumber);
+  app.add_flag("--strict", o.lossyOptions.strict,
+               "--lossy: replace only cluster members within the threshold of their "
+               "representative");
+  app.add_option("--max-error", o.maxError,
+                 "--lossy: error budget, a fraction (0.02) or a percentage (2%) of the voxels; "
+                 "the merges with the most bytes saved per voxel changed are applied first and "
+                 "the exact error never exceeds it");
   app.add_flag("-q,--quiet", o.quiet, "No progress bar and no summary");
   app.set_version_flag("--version", app::versionLine(program));
   if (int rc = app::parseCommandLine(app, argc, argv); rc >= 0) return rc;
@@ -283,6 +377,18 @@ int main(int argc, char** argv) {
     return usage(program, "--vdb-type applies to .vdb output only");
   if (out != Kind::kLsvdag && o.zstd)
     return usage(program, "--zstd applies to .lsvdag output only");
+  for (const char* flag :
+       {"--diff-factor", "--inflation", "--max-refcount", "--strict", "--max-error"}) {
+    if (!o.lossy && app.count(flag))
+      return usage(program, std::string(flag) + " applies with --lossy only");
+  }
+  if (o.lossy && !(o.lossyOptions.inflation > 1.0 && std::isfinite(o.lossyOptions.inflation)))
+    return usage(program, "--inflation must be a number > 1");
+  if (app.count("--max-error") && !parseFraction(o.maxError, o.lossyOptions.maxError)) {
+    return usage(program, "--max-error '" + o.maxError +
+                              "' is not a fraction (0.02) or a percentage (2%) >= 0");
+  }
+  o.lossyOptions.threads = o.threads;
 
   const auto t0 = Clock::now();
   app::ProgressBar bar(!o.quiet);
@@ -302,6 +408,20 @@ int main(int argc, char** argv) {
   Metadata meta = std::move(loaded->metadata);
   meta[kMetaProducer] = program + " " LSVDAG_VERSION_STRING;
   meta[kMetaSource] = baseName(o.input);
+  std::optional<LossyReport> lossyReport;
+  double lossySeconds = 0;
+  if (o.lossy) {
+    const auto l0 = Clock::now();
+    o.lossyOptions.progress = bar.callback();
+    Result<LossyResult> lossy = compressLossy(dag, o.lossyOptions);
+    bar.finish();
+    if (!lossy) return app::fail(program, lossy.status());
+    dag = std::move(lossy->dag);
+    lossyReport = std::move(lossy->report);
+    recordLossy(o.lossyOptions, *lossyReport, meta);
+    lossySeconds = seconds(l0, Clock::now());
+  }
+  const auto t1b = Clock::now();
   // A .vdb export applies the level of detail itself, keeping its transform.
   if (o.lod > 0 && out != Kind::kVdb) {
     Result<Dag> coarse = coarsen(dag, o.lod);
@@ -339,13 +459,12 @@ int main(int argc, char** argv) {
     j.endArray();
     j.key("bytes_svdag").value(sizes.svdagBytes()).key("bytes_paper").value(sizes.paperBytes);
     j.key("seconds").beginObject();
-    j.key("read")
-        .value(seconds(t0, t1))
-        .key("write")
-        .value(seconds(t1, t2))
-        .key("total")
-        .value(seconds(t0, t2));
+    j.key("read").value(loaded->readSeconds).key("build").value(loaded->buildSeconds);
+    j.key("load").value(seconds(t0, t1));
+    if (lossyReport) j.key("lossy").value(lossySeconds);
+    j.key("write").value(seconds(t1b, t2)).key("total").value(seconds(t0, t2));
     j.endObject();
+    if (lossyReport) writeLossyJson(j, *lossyReport);
     j.endObject();
     Status s = app::writeTextFile(o.statsPath, j.str() + "\n");
     if (!s.isOk()) return app::fail(program, s);
@@ -360,6 +479,15 @@ int main(int argc, char** argv) {
         static_cast<unsigned long long>(sizes.paperBytes), seconds(t0, t2),
         o.lod > 0 && out == Kind::kVdb ? (" (before --lod " + std::to_string(o.lod) + ")").c_str()
                                        : "");
+    if (lossyReport) {
+      std::printf(
+          "lossy pass: %llu subtrees merged, %llu of %llu voxels changed (exact error "
+          "%.4f%%), %.2f s\n",
+          static_cast<unsigned long long>(lossyReport->merges),
+          static_cast<unsigned long long>(lossyReport->voxelsChanged),
+          static_cast<unsigned long long>(lossyReport->voxels), 100.0 * lossyReport->error(),
+          lossySeconds);
+    }
   }
   return app::kExitOk;
 }

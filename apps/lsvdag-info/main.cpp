@@ -1,4 +1,5 @@
 // lsvdag-info: what a .lsvdag file holds, as text or as JSON.
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <iostream>
@@ -29,6 +30,35 @@ std::string number(double v) {
   std::snprintf(buf, sizeof buf, "%.15g", v);
   if (std::strtod(buf, nullptr) != v) std::snprintf(buf, sizeof buf, "%.17g", v);
   return buf;
+}
+
+// Metadata text as a JSON number when it is one (lossy figures are stored as text).
+bool asNumber(const Metadata& meta, const char* key, double& out) {
+  const auto it = meta.find(key);
+  if (it == meta.end() || it->second.empty()) return false;
+  char* end = nullptr;
+  out = std::strtod(it->second.c_str(), &end);
+  return end == it->second.c_str() + it->second.size() && std::isfinite(out);
+}
+
+// The lossy pass's record, when the file has one.
+void lossyJson(app::JsonWriter& j, const Metadata& meta) {
+  double error = 0;
+  if (!asNumber(meta, kMetaError, error)) return;
+  j.key("lossy").beginObject();
+  j.key("error").value(error);
+  for (const char* key : {kMetaLossyVoxelsChanged, kMetaLossyVoxelsInput, kMetaLossyMaxRefCount}) {
+    double v = 0;
+    if (asNumber(meta, key, v) && v >= 0 && v < 1.8e19)
+      j.key(std::string(key).substr(6)).value(static_cast<uint64_t>(v));
+  }
+  for (const char* key : {kMetaLossyDiffFactor, kMetaLossyInflation, kMetaLossyMaxError}) {
+    double v = 0;
+    if (asNumber(meta, key, v)) j.key(std::string(key).substr(6)).value(v);
+  }
+  if (const auto it = meta.find(kMetaLossyStrict); it != meta.end())
+    j.key("strict").value(it->second == "true");
+  j.endObject();
 }
 
 std::string toJson(const std::string& path, const FileContents& file, const DagSizes& sizes) {
@@ -69,6 +99,7 @@ std::string toJson(const std::string& path, const FileContents& file, const DagS
     j.endObject();
   }
   j.endArray();
+  lossyJson(j, file.metadata);
   j.key("metadata").beginObject();
   for (const auto& [k, v] : file.metadata) j.key(k).value(v);
   j.endObject();
@@ -93,6 +124,14 @@ void printText(const std::string& path, const FileContents& file, const DagSizes
   }
   std::cout << "  size        " << sizes.svdagBytes() << " bytes svdag (" << sizes.svdagWords
             << " words), " << sizes.paperBytes << " bytes in the paper's accounting\n";
+  if (double error = 0; asNumber(file.metadata, kMetaError, error)) {
+    std::cout << "  lossy       exact error " << number(100.0 * error) << "%";
+    const auto changed = file.metadata.find(kMetaLossyVoxelsChanged);
+    const auto input = file.metadata.find(kMetaLossyVoxelsInput);
+    if (changed != file.metadata.end() && input != file.metadata.end())
+      std::cout << " (" << changed->second << " of " << input->second << " voxels changed)";
+    std::cout << "\n";
+  }
   std::cout << "  sections\n";
   for (const SectionInfo& s : info.sections) {
     std::cout << "    " << s.tag << "  " << (s.required ? "required" : "optional") << "  "

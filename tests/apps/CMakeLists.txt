@@ -15,3 +15,14 @@ target_link_libraries(lsvdag_diff_cli_tests PRIVATE lsvdag_test_support GTest::g
 target_compile_definitions(lsvdag_diff_cli_tests PRIVATE LSVDAG_DIFF_EXE="$<TARGET_FILE:lsvdag-diff>")
 add_dependencies(lsvdag_diff_cli_tests lsvdag-diff)
 gtest_discover_tests(lsvdag_diff_cli_tests TEST_PREFIX "apps." DISCOVERY_TIMEOUT 60)
+
+add_executable(lsvdag_lossy_cli_tests lossy_cli_test.cpp)
+target_link_libraries(lsvdag_lossy_cli_tests PRIVATE lsvdag_test_support lsvdag::lsvdag
+                      GTest::gtest_main $<BUILD_INTERFACE:lsvdag_warnings>)
+target_compile_definitions(lsvdag_lossy_cli_tests PRIVATE
+                           LSVDAG_CONVERT_EXE="$<TARGET_FILE:lsvdag-convert>"
+                           LSVDAG_INFO_EXE="$<TARGET_FILE:lsvdag-info>"
+                           LSVDAG_VALIDATE_EXE="$<TARGET_FILE:lsvdag-validate>"
+                           LSVDAG_SAMPLE_MESH="${PROJECT_SOURCE_DIR}/tests/data/sample-knot.drc")
+add_dependencies(lsvdag_lossy_cli_tests lsvdag-convert lsvdag-info lsvdag-validate)
+gtest_discover_tests(lsvdag_lossy_cli_tests TEST_PREFIX "apps." DISCOVERY_TIMEOUT 60)

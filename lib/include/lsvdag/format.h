@@ -84,6 +84,14 @@ constexpr const char* kMetaProducer = "producer";  // program and version that w
 constexpr const char* kMetaOptions = "options";    // options the scene was built with
 constexpr const char* kMetaSource = "source";      // input the scene was built from
 constexpr const char* kMetaError = "error";        // measured error of a lossy pass
+// The lossy pass's options and exact outcome (see lsvdag/lossy.h); numbers as decimal text.
+constexpr const char* kMetaLossyDiffFactor = "lossy.diff_factor";
+constexpr const char* kMetaLossyInflation = "lossy.inflation";
+constexpr const char* kMetaLossyMaxRefCount = "lossy.max_refcount";
+constexpr const char* kMetaLossyStrict = "lossy.strict";       // "true" or "false"
+constexpr const char* kMetaLossyMaxError = "lossy.max_error";  // only with an error budget
+constexpr const char* kMetaLossyVoxelsChanged = "lossy.voxels_changed";
+constexpr const char* kMetaLossyVoxelsInput = "lossy.voxels_input";  // voxels before the pass
 
 /// Options of encodeFile() and writeFile().
 struct WriteOptions {
