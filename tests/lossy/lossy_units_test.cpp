@@ -183,6 +183,15 @@ TEST(TopologyHash, EqualExactlyWhenStructureAboveTheBricksIsEqual) {
   EXPECT_EQ(detail::leafTopologyHash(0x01), detail::leafTopologyHash(0x80));
   EXPECT_NE(detail::leafTopologyHash(0x01), detail::leafTopologyHash(0x0100));
   EXPECT_EQ(detail::blockMask(0x0100'0000'0000'0001ULL), 0x81);
+  Rng rng(3);
+  for (int i = 0; i < 10000; ++i) {
+    const uint64_t w = rng.next() & rng.next() & rng.next();
+    uint8_t expected = 0;
+    for (int b = 0; b < 8; ++b) {
+      if ((w >> (8 * b)) & 0xff) expected = static_cast<uint8_t>(expected | 1u << b);
+    }
+    ASSERT_EQ(detail::blockMask(w), expected) << std::hex << w;
+  }
 
   // Higher up: the same arrangement of equal-topology subtrees hashes equal.
   std::vector<Voxel> up;

@@ -190,6 +190,17 @@ Height3Rows height3Rows() {
 Height3Rows height3Rows() { return compareRowsPortable; }
 #endif
 
+template <class T>
+void concatenate(std::vector<std::vector<T>>& parts, std::vector<T>& out) {
+  size_t total = out.size();
+  for (const auto& part : parts) total += part.size();
+  out.reserve(total);
+  for (auto& part : parts) {
+    out.insert(out.end(), part.begin(), part.end());
+    std::vector<T>().swap(part);
+  }
+}
+
 // Similarity graph of one height: edges between candidate indices.
 std::vector<WeightedEdge> similarityEdges(const Dag& dag, int h, const std::vector<uint32_t>& cand,
                                           const std::vector<uint64_t>& topo, uint64_t m,
@@ -221,7 +232,7 @@ std::vector<WeightedEdge> similarityEdges(const Dag& dag, int h, const std::vect
         part.push_back({a, b, w});
       }
     });
-    for (auto& part : parts) edges.insert(edges.end(), part.begin(), part.end());
+    concatenate(parts, edges);
     return edges;
   }
   // Group candidates by topology hash; compare every pair inside a group.
@@ -242,16 +253,23 @@ std::vector<WeightedEdge> similarityEdges(const Dag& dag, int h, const std::vect
     // Where most comparisons happen: each candidate's eight leaf words side
     // by side (zero where a child is absent) and its exact topology, the
     // block masks of the eight leaves, so a comparison is eight popcounts.
+    // Gathered in id order first (nearby ids share nearby leaves), then
+    // moved into group order one cache line per candidate.
     const InteriorLevel& l = dag.level(3);
-    std::vector<uint64_t> words(sorted.size() * 8, 0), shapes(sorted.size(), 0);
-    for (size_t i = 0; i < sorted.size(); ++i) {
-      const uint32_t n = cand[sorted[i].second];
+    std::vector<uint64_t> byId(cand.size() * 8, 0);
+    for (size_t a = 0; a < cand.size(); ++a) {
+      const uint32_t n = cand[a];
       uint32_t c = l.firstChild[n];
       for (int o = 0; o < 8; ++o) {
-        if (!(l.masks[n] >> o & 1)) continue;
-        const uint64_t w = dag.leaves[l.children[c++]];
-        words[i * 8 + static_cast<size_t>(o)] = w;
-        shapes[i] |= static_cast<uint64_t>(detail::blockMask(w)) << (8 * o);
+        if (l.masks[n] >> o & 1) byId[a * 8 + static_cast<size_t>(o)] = dag.leaves[l.children[c++]];
+      }
+    }
+    std::vector<uint64_t> words(sorted.size() * 8), shapes(sorted.size(), 0);
+    for (size_t i = 0; i < sorted.size(); ++i) {
+      const uint64_t* src = &byId[size_t{sorted[i].second} * 8];
+      for (int o = 0; o < 8; ++o) {
+        words[i * 8 + static_cast<size_t>(o)] = src[o];
+        shapes[i] |= static_cast<uint64_t>(detail::blockMask(src[o])) << (8 * o);
       }
     }
     const Height3Rows rows = height3Rows();
@@ -280,7 +298,7 @@ std::vector<WeightedEdge> similarityEdges(const Dag& dag, int h, const std::vect
       }
     });
   }
-  for (auto& part : parts) edges.insert(edges.end(), part.begin(), part.end());
+  concatenate(parts, edges);
   return edges;
 }
 
@@ -292,8 +310,17 @@ std::vector<Merge> clusterHeight(const Dag& dag, int h, const std::vector<uint32
   std::vector<uint64_t> clusterCounts(islands.size(), 0);
   detail::MclOptions mcl;
   mcl.inflation = options.inflation;
-  detail::parallelBlocks(islands.size(), 16, threads, [&](size_t begin, size_t end) {
-    for (size_t k = begin; k < end; ++k) {
+  // Dense arithmetic (vectorised) beats compressed columns up to about this size.
+  mcl.denseLimit = 1024;
+  // Largest islands first, so that no thread is left with a big one at the end.
+  std::vector<uint32_t> order(islands.size());
+  std::iota(order.begin(), order.end(), 0u);
+  std::stable_sort(order.begin(), order.end(), [&](uint32_t a, uint32_t b) {
+    return islands[a].edges.size() > islands[b].edges.size();
+  });
+  detail::parallelBlocks(order.size(), 8, threads, [&](size_t begin, size_t end) {
+    for (size_t slot = begin; slot < end; ++slot) {
+      const size_t k = order[slot];
       const detail::Island& island = islands[k];
       const uint32_t n = static_cast<uint32_t>(island.vertices.size());
       std::vector<uint32_t> cluster =

@@ -152,6 +152,17 @@ std::vector<uint32_t> readClusters(uint32_t n, ForEach forEach) {
   return cluster;
 }
 
+// out += f · src, the inner loop of dense expansion. Each element is one
+// multiply and one add in the same order in every version (no fused
+// multiply-add), so the wider versions give bit-identical results.
+#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__) && \
+    !defined(__SANITIZE_ADDRESS__)
+__attribute__((target_clones("avx2", "default")))
+#endif
+void addScaled(double* __restrict out, const double* __restrict src, double f, uint32_t n) {
+  for (uint32_t i = 0; i < n; ++i) out[i] += f * src[i];
+}
+
 std::vector<uint32_t> denseClusters(uint32_t n, const std::vector<WeightedEdge>& edges,
                                     const MclOptions& o) {
   const size_t nn = size_t{n} * n;
@@ -187,8 +198,7 @@ std::vector<uint32_t> denseClusters(uint32_t n, const std::vector<WeightedEdge>&
       for (uint32_t k = 0; k < n; ++k) {
         const double f = in[k];
         if (f == 0) continue;
-        const double* src = m + size_t{k} * n;
-        for (uint32_t i = 0; i < n; ++i) out[i] += f * src[i];
+        addScaled(out, m + size_t{k} * n, f, n);
       }
       col.clear();
       for (uint32_t i = 0; i < n; ++i) {

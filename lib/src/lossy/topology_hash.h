@@ -12,11 +12,12 @@ namespace lsvdag::detail {
 
 /// Which of a leaf's eight 2³ blocks are non-empty: bit i for block i.
 inline uint8_t blockMask(uint64_t leaf) {
-  uint8_t m = 0;
-  for (int i = 0; i < 8; ++i) {
-    if ((leaf >> (8 * i)) & 0xff) m = static_cast<uint8_t>(m | (1u << i));
-  }
-  return m;
+  // Fold each byte onto its lowest bit, then gather those eight bits.
+  uint64_t t = leaf | leaf >> 4;
+  t |= t >> 2;
+  t |= t >> 1;
+  t &= 0x0101010101010101ULL;
+  return static_cast<uint8_t>((t * 0x0102040810204080ULL) >> 56);
 }
 
 /// T of one leaf: a hash of its block mask.
