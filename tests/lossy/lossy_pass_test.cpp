@@ -51,7 +51,7 @@ LossyResult compress(const Dag& dag, const LossyOptions& options = {}) {
 }
 
 TEST(LossyPass, ExactErrorEqualsABruteForceDiff) {
-  for (int levels : {5, 6, 7}) {
+  for (int levels : {3, 4, 5, 6, 7}) {
     for (double p : {0.5, 1.0, 3.0}) {
       const Dag dag = buildFromVoxels(levels, noisyShell(levels, 100 + levels));
       LossyOptions o;

@@ -253,34 +253,32 @@ std::vector<WeightedEdge> similarityEdges(const Dag& dag, int h, const std::vect
     // Where most comparisons happen: each candidate's eight leaf words side
     // by side (zero where a child is absent) and its exact topology, the
     // block masks of the eight leaves, so a comparison is eight popcounts.
-    // Gathered in id order first (nearby ids share nearby leaves), then
-    // moved into group order one cache line per candidate.
+    // Gathered block by block in group order, one block per task, so the
+    // packed words never exist for the whole height at once.
     const InteriorLevel& l = dag.level(3);
-    std::vector<uint64_t> byId(cand.size() * 8, 0);
-    for (size_t a = 0; a < cand.size(); ++a) {
-      const uint32_t n = cand[a];
-      uint32_t c = l.firstChild[n];
-      for (int o = 0; o < 8; ++o) {
-        if (l.masks[n] >> o & 1) byId[a * 8 + static_cast<size_t>(o)] = dag.leaves[l.children[c++]];
-      }
-    }
-    std::vector<uint64_t> words(sorted.size() * 8), shapes(sorted.size(), 0);
-    for (size_t i = 0; i < sorted.size(); ++i) {
-      const uint64_t* src = &byId[size_t{sorted[i].second} * 8];
-      for (int o = 0; o < 8; ++o) {
-        words[i * 8 + static_cast<size_t>(o)] = src[o];
-        shapes[i] |= static_cast<uint64_t>(detail::blockMask(src[o])) << (8 * o);
-      }
-    }
     const Height3Rows rows = height3Rows();
     detail::parallelBlocks(sorted.size(), block, threads, [&](size_t begin, size_t end) {
+      // Rows begin..end-1 compare with rows up to the end of their groups.
+      const size_t last = groupEnd[end - 1];
+      std::vector<uint64_t> words((last - begin) * 8, 0), shapes(last - begin, 0);
+      for (size_t i = begin; i < last; ++i) {
+        const uint32_t n = cand[sorted[i].second];
+        uint64_t* w = &words[(i - begin) * 8];
+        uint32_t c = l.firstChild[n];
+        for (int o = 0; o < 8; ++o) {
+          if (!(l.masks[n] >> o & 1)) continue;
+          w[o] = dag.leaves[l.children[c++]];
+          shapes[i - begin] |= static_cast<uint64_t>(detail::blockMask(w[o])) << (8 * o);
+        }
+      }
       std::vector<WeightedEdge>& part = parts[begin / block];
       for (size_t i = begin; i < end; ++i) {
-        rows(words.data(), shapes.data(), i, groupEnd[i], m, [&](size_t j, uint64_t d) {
-          const uint32_t a = sorted[i].second, b = sorted[j].second;
-          const double weight = 1.0 - static_cast<double>(d) * weightScale;
-          part.push_back({std::min(a, b), std::max(a, b), weight});
-        });
+        rows(words.data(), shapes.data(), i - begin, groupEnd[i] - begin, m,
+             [&](size_t j, uint64_t d) {
+               const uint32_t a = sorted[i].second, b = sorted[begin + j].second;
+               const double weight = 1.0 - static_cast<double>(d) * weightScale;
+               part.push_back({std::min(a, b), std::max(a, b), weight});
+             });
       }
     });
   } else {
@@ -405,7 +403,7 @@ Result<LossyResult> compressLossy(const Dag& dag, const LossyOptions& options) {
   LossyResult result;
   LossyReport& report = result.report;
   report.voxels = voxelCount(dag);
-  if (dag.empty() || dag.levels <= kLeafHeight + 1) {
+  if (dag.empty()) {
     result.dag = dag;
     return result;
   }
