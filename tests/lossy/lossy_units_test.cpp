@@ -5,6 +5,7 @@
 #include <set>
 
 #include "core/bits.h"
+#include "dag/reduce.h"
 #include "lossy/islands.h"
 #include "lossy/leaf_similarity.h"
 #include "lossy/reference_counts.h"
@@ -357,6 +358,28 @@ TEST(Representatives, LargestWeightSumWithTiesToTheLowestVertex) {
   EXPECT_EQ(reps[1], 4u);  // tie: the lower vertex
   // A star's centre.
   EXPECT_EQ(detail::chooseRepresentatives({0, 0, 0, 0}, {{3, 0, 1}, {3, 1, 1}, {3, 2, 1}})[0], 3u);
+}
+
+TEST(ReduceRewired, EqualsReducingARewiredCopy) {
+  Rng rng(17);
+  for (int trial = 0; trial < 20; ++trial) {
+    std::vector<Voxel> voxels;
+    for (int i = 0; i < 200; ++i) voxels.push_back({rng.below(64), rng.below(64), rng.below(64)});
+    const Dag dag = buildFromVoxels(6, voxels);
+    EXPECT_TRUE(identicalDags(detail::reduceRewired(dag, {}), reduce(dag)));
+    // Redirect some references at heights 2 and 4 to other nodes of the same height.
+    std::vector<std::vector<uint32_t>> rewire(6);
+    Dag copy = dag;
+    for (int h : {2, 4}) {
+      std::vector<uint32_t>& map = rewire[static_cast<size_t>(h)];
+      for (uint32_t n = 0; n < dag.nodeCount(h); ++n)
+        map.push_back(rng.below(4) == 0 ? rng.below(dag.nodeCount(h)) : n);
+      for (uint32_t& c : copy.level(h + 1).children) c = map[c];
+    }
+    const Dag expected = reduce(copy);
+    EXPECT_TRUE(identicalDags(detail::reduceRewired(dag, rewire), expected)) << trial;
+    EXPECT_TRUE(isCanonical(expected));
+  }
 }
 
 }  // namespace

@@ -4,6 +4,7 @@
 
 #include "core/bits.h"
 #include "core/id_hash_set.h"
+#include "dag/reduce.h"
 #include "lsvdag/diff.h"
 
 namespace lsvdag {
@@ -183,7 +184,11 @@ InteriorLevel dedupLevel(const InteriorLevel& in, const std::vector<uint32_t>& c
 
 }  // namespace
 
-Dag reduce(const Dag& dag) {
+Dag reduce(const Dag& dag) { return detail::reduceRewired(dag, {}); }
+
+namespace detail {
+
+Dag reduceRewired(const Dag& dag, const std::vector<std::vector<uint32_t>>& rewire) {
   Dag out;
   out.levels = dag.levels;
   out.transform = dag.transform;
@@ -205,6 +210,12 @@ Dag reduce(const Dag& dag) {
   }
   std::vector<InteriorLevel> merged(dag.interior.size());
   for (int h = 3; h <= dag.levels; ++h) {
+    const size_t below = static_cast<size_t>(h - 1);
+    if (below < rewire.size() && !rewire[below].empty()) {
+      std::vector<uint32_t> composed(map.size());
+      for (size_t c = 0; c < map.size(); ++c) composed[c] = map[rewire[below][c]];
+      map.swap(composed);
+    }
     std::vector<uint32_t> next;
     merged[h - 3] = dedupLevel(dag.level(h), map, next);
     map.swap(next);
@@ -240,6 +251,8 @@ Dag reduce(const Dag& dag) {
   for (uint32_t old : order) out.leaves.push_back(leaves[old]);
   return out;
 }
+
+}  // namespace detail
 
 bool isCanonical(const Dag& dag) {
   if (!checkStructure(dag).isOk()) return false;

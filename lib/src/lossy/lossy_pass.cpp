@@ -18,6 +18,7 @@
 
 #include "core/bits.h"
 #include "core/parallel.h"
+#include "dag/reduce.h"
 #include "lossy/islands.h"
 #include "lossy/leaf_similarity.h"
 #include "lossy/markov_clustering.h"
@@ -440,7 +441,7 @@ Result<LossyResult> compressLossy(const Dag& dag, const LossyOptions& options) {
     }
     hr.candidates = cand.size();
 
-    const std::vector<WeightedEdge> edges =
+    std::vector<WeightedEdge> edges =
         similarityEdges(dag, h, cand, topo[static_cast<size_t>(h)], m, threads, hr.comparisons);
     hr.edges = edges.size();
     hr.similaritySeconds = secondsSince(t0);
@@ -448,6 +449,7 @@ Result<LossyResult> compressLossy(const Dag& dag, const LossyOptions& options) {
     const auto t1 = Clock::now();
     const std::vector<detail::Island> islands =
         detail::findIslands(static_cast<uint32_t>(cand.size()), edges);
+    std::vector<WeightedEdge>().swap(edges);  // the islands hold them now
     hr.islands = islands.size();
     for (const detail::Island& island : islands)
       hr.largestIsland = std::max<uint64_t>(hr.largestIsland, island.vertices.size());
@@ -473,24 +475,14 @@ Result<LossyResult> compressLossy(const Dag& dag, const LossyOptions& options) {
                                 threads);
   }
   // Rewire: every reference to a member now points at its representative.
-  Dag rewired = dag;
-  {
-    std::vector<uint32_t> map;
-    int mapHeight = -1;
-    auto applyMap = [&] {
-      if (mapHeight < 0) return;
-      for (uint32_t& c : rewired.level(mapHeight + 1).children) c = map[c];
-    };
-    for (const Merge& mg : merges) {
-      if (mg.height != mapHeight) {
-        applyMap();
-        mapHeight = mg.height;
-        map.resize(dag.nodeCount(mapHeight));
-        std::iota(map.begin(), map.end(), 0u);
-      }
-      map[mg.member] = mg.rep;
+  std::vector<std::vector<uint32_t>> rewire(static_cast<size_t>(dag.levels));
+  for (const Merge& mg : merges) {
+    std::vector<uint32_t>& map = rewire[static_cast<size_t>(mg.height)];
+    if (map.empty()) {
+      map.resize(dag.nodeCount(mg.height));
+      std::iota(map.begin(), map.end(), 0u);
     }
-    applyMap();
+    map[mg.member] = mg.rep;
   }
   for (const Merge& mg : merges) {
     LossyHeightReport& hr = report.heights[static_cast<size_t>(mg.height - kLeafHeight)];
@@ -498,7 +490,8 @@ Result<LossyResult> compressLossy(const Dag& dag, const LossyOptions& options) {
     hr.voxelsChanged += erc[static_cast<size_t>(mg.height)][mg.member] * mg.distance;
   }
   report.merges = merges.size();
-  result.dag = reduce(rewired);
+  result.dag = detail::reduceRewired(dag, rewire);
+  rewire.clear();
   report.rewiringSeconds = secondsSince(t2);
 
   for (LossyHeightReport& hr : report.heights) {
