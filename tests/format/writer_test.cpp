@@ -8,6 +8,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cstdlib>
 #include <fstream>
 #include <string>
@@ -71,6 +72,32 @@ TEST_F(Writer, WritesWhatEncodeFileReturns) {
   ASSERT_TRUE(back) << back.status().toString();
   EXPECT_TRUE(test::sameDag(back->dag, dag_));
   EXPECT_EQ(back->metadata, meta);
+}
+
+TEST_F(Writer, StreamedFilesEqualEncodeFileForManyScenes) {
+  // writeFile streams raw NODE sections block by block (1 MiB); these scenes
+  // include sections of several blocks, non-canonical input and no metadata.
+  struct Case {
+    Dag dag;
+    Metadata meta;
+  } cases[] = {
+      {test::dagFromVoxels(3, test::singleVoxelScene()), {}},
+      {test::dagFromVoxels(5, test::fewVoxelsScene()), {{kMetaSource, "few"}}},
+      {test::svoFromVoxels(7, test::sierpinskiScene(7)), {{kMetaProducer, "svo input"}}},
+      {test::dagFromVoxels(10, test::randomScene(10, 500000, 5)), {{kMetaOptions, "random"}}},
+      {test::dagFromVoxels(9, test::sphereShellScene(9, 180.0, 190.0)), {}},
+  };
+  uint64_t largest = 0;
+  for (const Case& c : cases) {
+    const std::string path = dir_ + "/s.lsvdag";
+    ASSERT_TRUE(writeFile(path, c.dag, c.meta).isOk());
+    auto expected = encodeFile(c.dag, c.meta);
+    ASSERT_TRUE(expected);
+    EXPECT_EQ(test::readBytes(path), *expected);
+    EXPECT_TRUE(validateFile(path, true));
+    largest = std::max<uint64_t>(largest, expected->size());
+  }
+  EXPECT_GT(largest, uint64_t{3} << 20) << "some NODE section should span several blocks";
 }
 
 TEST_F(Writer, ZstdFilesRoundTripThroughDisk) {

@@ -87,6 +87,24 @@ Status writeAllBytes(int fd, const uint8_t* data, size_t size, const std::string
   return Status::ok();
 }
 
+Status writeAllBytesAt(int fd, const uint8_t* data, size_t size, uint64_t offset,
+                       const std::string& path) {
+  size_t done = 0;
+  while (done < size) {
+    const size_t want = std::min<size_t>(size - done, size_t{1} << 30);
+    const ssize_t n = ::pwrite(fd, data + done, want, static_cast<off_t>(offset + done));
+    if (n < 0) {
+      if (errno == EINTR) continue;
+      return ioError(path + ": write at offset " + std::to_string(offset + done) +
+                     " failed: " + systemErrorText(errno));
+    }
+    if (n == 0)
+      return ioError(path + ": write made no progress at offset " + std::to_string(offset + done));
+    done += static_cast<size_t>(n);
+  }
+  return Status::ok();
+}
+
 Status replaceFileAtomically(
     const std::string& path,
     const std::function<Status(int fd, const std::string& tempPath)>& fill) {

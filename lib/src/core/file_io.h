@@ -24,6 +24,10 @@ Status replaceFileAtomically(
 /// Writes all of `data` to `fd`, retrying short writes; kIoError naming `path`.
 Status writeAllBytes(int fd, const uint8_t* data, size_t size, const std::string& path);
 
+/// The same at file offset `offset` (pwrite; the file position is unchanged).
+Status writeAllBytesAt(int fd, const uint8_t* data, size_t size, uint64_t offset,
+                       const std::string& path);
+
 /// The whole file at `path`. kIoError naming the path when it is missing, a
 /// directory, or cannot be read; `what` names the expected kind of file in
 /// the directory message ("mesh file", "file").

@@ -1,2 +1,2 @@
-target_sources(lsvdag PRIVATE container.cpp decoder.cpp encoder.cpp reader.cpp writer.cpp
+target_sources(lsvdag PRIVATE container.cpp decoder.cpp encoder.cpp reader.cpp
                               zstd_codec.cpp)

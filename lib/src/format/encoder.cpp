@@ -1,10 +1,14 @@
-// Dag -> .lsvdag bytes (format-spec/lsvdag-format.md, "what an encoder MUST write").
+// Dag -> .lsvdag bytes (format-spec/lsvdag-format.md, "what an encoder MUST write"),
+// in memory (encodeFile) or streamed to a file (writeFile).
+#include <algorithm>
 #include <cmath>
 #include <string>
 #include <vector>
 
 #include "core/bits.h"
+#include "core/checksum.h"
 #include "core/endian.h"
+#include "core/file_io.h"
 #include "format/container.h"
 #include "format/layout.h"
 #include "format/utf8.h"
@@ -167,13 +171,9 @@ std::vector<uint8_t> encodeLevels(const Dag& dag, const NodeLayout& lay) {
   return b;
 }
 
-std::vector<uint8_t> encodeNodes(const Dag& dag, const NodeLayout& lay) {
-  std::vector<uint8_t> b(static_cast<size_t>(lay.total * 4));
-  uint8_t* out = b.data();
-  auto put = [&out](uint32_t w) {
-    storeLE32(out, w);
-    out += 4;
-  };
+// Calls put(word) for every word of the NODE section, in order.
+template <class Put>
+void emitNodes(const Dag& dag, const NodeLayout& lay, Put&& put) {
   for (int h = dag.levels; h > kLeafHeight; --h) {
     const InteriorLevel& lvl = dag.level(h);
     const int below = h - 1;
@@ -196,13 +196,29 @@ std::vector<uint8_t> encodeNodes(const Dag& dag, const NodeLayout& lay) {
     put(static_cast<uint32_t>(leaf));
     put(static_cast<uint32_t>(leaf >> 32));
   }
+}
+
+std::vector<uint8_t> encodeNodes(const Dag& dag, const NodeLayout& lay) {
+  std::vector<uint8_t> b(static_cast<size_t>(lay.total * 4));
+  uint8_t* out = b.data();
+  emitNodes(dag, lay, [&out](uint32_t w) {
+    storeLE32(out, w);
+    out += 4;
+  });
   return b;
 }
 
-}  // namespace
+// Everything of a file but its NODE bytes: the checked, canonical Dag, its
+// layout and the small sections in file order.
+struct Prepared {
+  Dag reduced;  // used when the input is not canonical
+  const Dag* dag = nullptr;
+  NodeLayout lay;
+  std::vector<EncodedSection> sections;
+};
 
-Result<std::vector<uint8_t>> encodeFile(const Dag& input, const Metadata& metadata,
-                                        const WriteOptions& options) {
+Status prepare(const Dag& input, const Metadata& metadata, const WriteOptions& options,
+               Prepared& p) {
   LSVDAG_RETURN_IF_ERROR(checkOptions(options));
   if (input.empty()) {
     return invalidArgument("cannot write an empty Dag: a .lsvdag file holds at least one voxel");
@@ -212,31 +228,110 @@ Result<std::vector<uint8_t>> encodeFile(const Dag& input, const Metadata& metada
   }
   LSVDAG_RETURN_IF_ERROR(checkTransform(input.transform));
   LSVDAG_RETURN_IF_ERROR(checkMetadata(metadata));
-
-  Dag reduced;
-  const Dag* dag = &input;
+  p.dag = &input;
   if (!isCanonical(input)) {
-    reduced = reduce(input);
-    dag = &reduced;
+    p.reduced = reduce(input);
+    p.dag = &p.reduced;
   }
-  LSVDAG_RETURN_IF_ERROR(checkEncodable(*dag));
-  LSVDAG_ASSIGN_OR_RETURN(NodeLayout lay, layoutNodes(*dag));
-
-  std::vector<EncodedSection> sections;
-  sections.push_back(rawSection(format::kTagGrid, true, encodeGrid(*dag, voxelCount(*dag))));
-  sections.push_back(rawSection(format::kTagLevels, true, encodeLevels(*dag, lay)));
+  LSVDAG_RETURN_IF_ERROR(checkEncodable(*p.dag));
+  LSVDAG_ASSIGN_OR_RETURN(p.lay, layoutNodes(*p.dag));
+  p.sections.push_back(rawSection(format::kTagGrid, true, encodeGrid(*p.dag, voxelCount(*p.dag))));
+  p.sections.push_back(rawSection(format::kTagLevels, true, encodeLevels(*p.dag, p.lay)));
   if (!metadata.empty()) {
-    sections.push_back(rawSection(format::kTagMeta, false, encodeMeta(metadata)));
+    p.sections.push_back(rawSection(format::kTagMeta, false, encodeMeta(metadata)));
   }
-  EncodedSection nodes = rawSection(format::kTagNodes, true, encodeNodes(*dag, lay));
+  return Status::ok();
+}
+
+// Writes a raw-NODE file to `fd` without holding its bytes: the sections in
+// order, the NODE section encoded and checksummed block by block, then the
+// header (which holds that checksum) over the zeros left for it.
+Status streamFile(int fd, const std::string& path, const Prepared& p) {
+  const uint64_t nodeBytes = p.lay.total * 4;
+  std::vector<uint64_t> lengths;
+  std::vector<format::SectionEntry> entries;
+  for (const EncodedSection& s : p.sections) {
+    lengths.push_back(s.stored.size());
+    entries.push_back(
+        {s.tag, s.flags, s.stored.size(), s.rawLength, xxh64(s.stored.data(), s.stored.size())});
+  }
+  lengths.push_back(nodeBytes);
+  const format::FileLayout layout = format::layoutFile(lengths);
+
+  uint64_t at = 0;
+  const std::vector<uint8_t> zeros(64, 0);
+  auto padTo = [&](uint64_t offset) -> Status {
+    while (at < offset) {
+      const size_t n = static_cast<size_t>(std::min<uint64_t>(offset - at, zeros.size()));
+      LSVDAG_RETURN_IF_ERROR(detail::writeAllBytes(fd, zeros.data(), n, path));
+      at += n;
+    }
+    return Status::ok();
+  };
+  LSVDAG_RETURN_IF_ERROR(padTo(layout.headerSize));  // the header comes last
+  for (size_t i = 0; i < p.sections.size(); ++i) {
+    LSVDAG_RETURN_IF_ERROR(padTo(layout.offsets[i]));
+    const std::vector<uint8_t>& b = p.sections[i].stored;
+    LSVDAG_RETURN_IF_ERROR(detail::writeAllBytes(fd, b.data(), b.size(), path));
+    at += b.size();
+  }
+  LSVDAG_RETURN_IF_ERROR(padTo(layout.offsets.back()));
+
+  Xxh64Stream hash;
+  std::vector<uint8_t> buffer(size_t{1} << 20);
+  size_t used = 0;
+  Status failed;
+  auto flush = [&] {
+    if (used == 0 || !failed.isOk()) return;
+    hash.update(buffer.data(), used);
+    failed = detail::writeAllBytes(fd, buffer.data(), used, path);
+    at += used;
+    used = 0;
+  };
+  emitNodes(*p.dag, p.lay, [&](uint32_t w) {
+    storeLE32(buffer.data() + used, w);
+    used += 4;
+    if (used == buffer.size()) flush();
+  });
+  flush();
+  LSVDAG_RETURN_IF_ERROR(failed);
+  LSVDAG_RETURN_IF_ERROR(padTo(layout.fileSize));
+
+  entries.push_back(
+      {format::kTagNodes, format::kFlagRequired, nodeBytes, nodeBytes, hash.digest()});
+  const std::vector<uint8_t> header = format::encodeHeader(kFormatVersion, entries, layout);
+  return detail::writeAllBytesAt(fd, header.data(), header.size(), 0, path);
+}
+
+}  // namespace
+
+Status writeFile(const std::string& path, const Dag& dag, const Metadata& metadata,
+                 const WriteOptions& options) {
+  if (options.nodeCompression == SectionCompression::kRaw) {
+    Prepared p;
+    LSVDAG_RETURN_IF_ERROR(prepare(dag, metadata, options, p));
+    return detail::replaceFileAtomically(
+        path, [&](int fd, const std::string&) { return streamFile(fd, path, p); });
+  }
+  LSVDAG_ASSIGN_OR_RETURN(std::vector<uint8_t> bytes, encodeFile(dag, metadata, options));
+  return detail::replaceFileAtomically(path, [&](int fd, const std::string&) {
+    return detail::writeAllBytes(fd, bytes.data(), bytes.size(), path);
+  });
+}
+
+Result<std::vector<uint8_t>> encodeFile(const Dag& input, const Metadata& metadata,
+                                        const WriteOptions& options) {
+  Prepared p;
+  LSVDAG_RETURN_IF_ERROR(prepare(input, metadata, options, p));
+  EncodedSection nodes = rawSection(format::kTagNodes, true, encodeNodes(*p.dag, p.lay));
   if (options.nodeCompression == SectionCompression::kZstd) {
     LSVDAG_ASSIGN_OR_RETURN(
         nodes.stored,
         format::zstdCompress(nodes.stored.data(), nodes.stored.size(), options.zstdLevel));
     nodes.flags |= uint32_t{format::kCompressionZstd} << format::kCompressionShift;
   }
-  sections.push_back(std::move(nodes));
-  return format::assembleFile(kFormatVersion, sections);
+  p.sections.push_back(std::move(nodes));
+  return format::assembleFile(kFormatVersion, p.sections);
 }
 
 }  // namespace lsvdag
