@@ -1,5 +1,6 @@
 #include "app_support.h"
 
+#include <signal.h>
 #include <unistd.h>
 
 #include <cmath>
@@ -13,6 +14,34 @@
 #include "lsvdag/version.h"
 
 namespace lsvdag::app {
+
+namespace {
+
+volatile sig_atomic_t gInterrupted = 0;
+
+extern "C" void onInterrupt(int sig) {
+  gInterrupted = 1;
+  // A second signal takes the default action: the process ends at once.
+  struct sigaction dfl {};
+  dfl.sa_handler = SIG_DFL;
+  sigemptyset(&dfl.sa_mask);
+  sigaction(sig, &dfl, nullptr);
+}
+
+}  // namespace
+
+void installInterruptHandlers() {
+  static bool installed = false;
+  if (installed) return;
+  installed = true;
+  struct sigaction sa {};
+  sa.sa_handler = onInterrupt;
+  sigemptyset(&sa.sa_mask);
+  sigaction(SIGINT, &sa, nullptr);
+  sigaction(SIGTERM, &sa, nullptr);
+}
+
+bool interrupted() { return gInterrupted != 0; }
 
 std::string versionLine(const std::string& program) {
   return program + " " LSVDAG_VERSION_STRING " (liblsvdag " + libraryVersion() +
@@ -40,6 +69,10 @@ int parseCommandLine(CLI::App& app, int argc, char** argv) {
 }
 
 int fail(const std::string& program, const Status& status) {
+  if (status.code() == StatusCode::kCancelled && interrupted()) {
+    std::cerr << program << ": interrupted\n";
+    return kExitInterrupted;
+  }
   std::cerr << program << ": " << status.message() << "\n";
   return kExitFailure;
 }
@@ -47,14 +80,16 @@ int fail(const std::string& program, const Status& status) {
 ProgressBar::ProgressBar(bool enabled)
     : enabled_(enabled && isatty(STDERR_FILENO)),
       start_(std::chrono::steady_clock::now()),
-      last_() {}
+      last_() {
+  installInterruptHandlers();
+}
 
 ProgressBar::~ProgressBar() { finish(); }
 
 ProgressCallback ProgressBar::callback() {
   return [this](const Progress& p) {
     update(p);
-    return true;
+    return !interrupted();
   };
 }
 

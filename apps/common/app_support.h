@@ -19,6 +19,15 @@ namespace lsvdag::app {
 constexpr int kExitOk = 0;
 constexpr int kExitFailure = 1;
 constexpr int kExitUsage = 2;
+constexpr int kExitInterrupted = 130;  // 128 + SIGINT, as shells report it
+
+/// Makes SIGINT and SIGTERM ask the running operation to stop: progress
+/// callbacks from ProgressBar then return false, the library cancels and
+/// cleans up (no partial output, no temporary or spill files) and fail()
+/// reports "interrupted" with kExitInterrupted. A second signal ends the
+/// process at once. Idempotent; ProgressBar installs it.
+void installInterruptHandlers();
+bool interrupted();
 
 /// "lsvdag-convert 0.1.0 (liblsvdag 0.1.0, .lsvdag format 1.0)"
 std::string versionLine(const std::string& program);
@@ -27,7 +36,8 @@ std::string versionLine(const std::string& program);
 /// error prints the message and returns kExitUsage; returns -1 to go on.
 int parseCommandLine(CLI::App& app, int argc, char** argv);
 
-/// Prints "program: message" on stderr and returns kExitFailure.
+/// Prints "program: message" on stderr and returns kExitFailure (or
+/// "program: interrupted" and kExitInterrupted after a signal).
 int fail(const std::string& program, const Status& status);
 
 /// A one-line progress bar on stderr, drawn only when stderr is a terminal

@@ -26,3 +26,12 @@ target_compile_definitions(lsvdag_lossy_cli_tests PRIVATE
                            LSVDAG_SAMPLE_MESH="${PROJECT_SOURCE_DIR}/tests/data/sample-knot.drc")
 add_dependencies(lsvdag_lossy_cli_tests lsvdag-convert lsvdag-info lsvdag-validate)
 gtest_discover_tests(lsvdag_lossy_cli_tests TEST_PREFIX "apps." DISCOVERY_TIMEOUT 60)
+
+add_executable(lsvdag_interrupt_cli_tests interrupt_test.cpp)
+target_link_libraries(lsvdag_interrupt_cli_tests PRIVATE lsvdag_test_support GTest::gtest_main
+                      $<BUILD_INTERFACE:lsvdag_warnings>)
+target_compile_definitions(lsvdag_interrupt_cli_tests PRIVATE
+                           LSVDAG_CONVERT_EXE="$<TARGET_FILE:lsvdag-convert>"
+                           LSVDAG_SAMPLE_MESH="${PROJECT_SOURCE_DIR}/tests/data/sample-knot.drc")
+add_dependencies(lsvdag_interrupt_cli_tests lsvdag-convert)
+gtest_discover_tests(lsvdag_interrupt_cli_tests TEST_PREFIX "apps." DISCOVERY_TIMEOUT 60)
