@@ -3,3 +3,9 @@ target_link_libraries(lsvdag_build_tests PRIVATE lsvdag_test_support lsvdag::lsv
                       $<BUILD_INTERFACE:lsvdag_warnings>)
 target_include_directories(lsvdag_build_tests PRIVATE ${PROJECT_SOURCE_DIR}/lib/src)
 gtest_discover_tests(lsvdag_build_tests TEST_PREFIX "build." DISCOVERY_TIMEOUT 60)
+
+add_executable(lsvdag_voxelizer_spans_tests voxelizer_spans_test.cpp)
+target_link_libraries(lsvdag_voxelizer_spans_tests PRIVATE lsvdag_test_support lsvdag::lsvdag
+                      GTest::gtest_main $<BUILD_INTERFACE:lsvdag_warnings>)
+target_include_directories(lsvdag_voxelizer_spans_tests PRIVATE ${PROJECT_SOURCE_DIR}/lib/src)
+gtest_discover_tests(lsvdag_voxelizer_spans_tests TEST_PREFIX "build." DISCOVERY_TIMEOUT 60)

@@ -116,6 +116,21 @@ class MeshSource final : public VoxelSource {
       spread_.resize(static_cast<size_t>(bricksPerSide));
       for (int i = 0; i < bricksPerSide; ++i)
         spread_[i] = static_cast<uint32_t>(detail::spreadBits3(static_cast<uint64_t>(i)));
+      // line_[d][p][q]: the brick's voxels with the coordinates after d
+      // equal to p and q; range_[d][a][b]: those with coordinate d in [a, b].
+      for (int d = 0; d < 3; ++d) {
+        for (uint32_t p = 0; p < 4; ++p) {
+          for (uint32_t q = 0; q < 4; ++q) {
+            line_[d][p][q] = range_[d][p][q] = 0;
+            for (uint32_t i = 0; i < 64; ++i) {
+              const uint32_t xyz[3] = {i & 3, i >> 2 & 3, i >> 4};
+              const uint64_t bit = 1ULL << detail::leafBit(xyz[0], xyz[1], xyz[2]);
+              if (xyz[(d + 1) % 3] == p && xyz[(d + 2) % 3] == q) line_[d][p][q] |= bit;
+              if (p <= xyz[d] && xyz[d] <= q) range_[d][p][q] |= bit;
+            }
+          }
+        }
+      }
     }
 
     Status leaves(uint64_t chunk, std::vector<LeafEntry>& out) override {
@@ -135,15 +150,33 @@ class MeshSource final : public VoxelSource {
       const uint32_t* spread = spread_.data();
       for (size_t k = s_.chunkStart_[ci]; k < s_.chunkStart_[ci + 1]; ++k) {
         const detail::TriangleVoxelizer tri(s_.vertices(s_.triangles_[k]).data());
-        tri.voxelize(lo, hi, [&](int64_t x, int64_t y, int64_t z) {
-          const uint32_t lx = static_cast<uint32_t>(x - base[0]),
-                         ly = static_cast<uint32_t>(y - base[1]),
-                         lz = static_cast<uint32_t>(z - base[2]);
-          const uint32_t idx = spread[lx >> 2] | spread[ly >> 2] << 1 | spread[lz >> 2] << 2;
-          const uint64_t bit = 1ULL << detail::leafBit(lx & 3, ly & 3, lz & 3);
-          if (dense[idx] == 0) touched_.push_back(idx);
-          dense[idx] |= bit;
-        });
+        tri.voxelizeSpans(
+            lo, hi, columns_,
+            [&](int d, const int64_t* c, int64_t last) {
+              const int d1 = (d + 1) % 3, d2 = (d + 2) % 3;
+              const uint32_t l1 = static_cast<uint32_t>(c[d1] - base[d1]),
+                             l2 = static_cast<uint32_t>(c[d2] - base[d2]);
+              const uint32_t first = static_cast<uint32_t>(c[d] - base[d]),
+                             end = static_cast<uint32_t>(last - base[d]);
+              const uint64_t line = line_[d][l1 & 3][l2 & 3];
+              const uint32_t rest = spread[l1 >> 2] << d1 | spread[l2 >> 2] << d2;
+              for (uint32_t b = first >> 2; b <= end >> 2; ++b) {
+                const uint32_t from = b == first >> 2 ? first & 3 : 0,
+                               to = b == end >> 2 ? end & 3 : 3;
+                const uint32_t idx = rest | spread[b] << d;
+                if (dense[idx] == 0) touched_.push_back(idx);
+                dense[idx] |= line & range_[d][from][to];
+              }
+            },
+            [&](int64_t x, int64_t y, int64_t z) {
+              const uint32_t lx = static_cast<uint32_t>(x - base[0]),
+                             ly = static_cast<uint32_t>(y - base[1]),
+                             lz = static_cast<uint32_t>(z - base[2]);
+              const uint32_t idx = spread[lx >> 2] | spread[ly >> 2] << 1 | spread[lz >> 2] << 2;
+              const uint64_t bit = 1ULL << detail::leafBit(lx & 3, ly & 3, lz & 3);
+              if (dense[idx] == 0) touched_.push_back(idx);
+              dense[idx] |= bit;
+            });
       }
       std::sort(touched_.begin(), touched_.end());
       out.reserve(touched_.size());
@@ -159,6 +192,9 @@ class MeshSource final : public VoxelSource {
     std::vector<uint64_t> dense_;
     std::vector<uint32_t> spread_;
     std::vector<uint32_t> touched_;
+    std::vector<detail::ColumnRange> columns_;
+    uint64_t line_[3][4][4];
+    uint64_t range_[3][4][4];
   };
 
   const TriangleMesh& mesh_;
