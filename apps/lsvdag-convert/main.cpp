@@ -1,7 +1,9 @@
 // lsvdag-convert: meshes, OpenVDB grids and the paper tool's .svdag files to
 // .lsvdag, and .lsvdag back to .vdb and .svdag.
+#include <cctype>
 #include <chrono>
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
 #include <cstdlib>
 #include <iostream>
@@ -81,7 +83,42 @@ struct Options {
   bool lossy = false;
   LossyOptions lossyOptions;
   std::string maxError;  // a fraction or a percentage ("2%")
+  std::string memoryLimit, tmpDir;
+  uint64_t memoryLimitBytes = 0;
 };
+
+// "4G", "512M", "100K" (binary multiples) or a plain number of bytes, > 0.
+bool parseSize(const std::string& text, uint64_t& out) {
+  if (text.empty()) return false;
+  uint64_t scale = 1;
+  std::string digits = text;
+  switch (std::toupper(static_cast<unsigned char>(text.back()))) {
+    case 'K':
+      scale = uint64_t{1} << 10;
+      break;
+    case 'M':
+      scale = uint64_t{1} << 20;
+      break;
+    case 'G':
+      scale = uint64_t{1} << 30;
+      break;
+    case 'T':
+      scale = uint64_t{1} << 40;
+      break;
+    default:
+      break;
+  }
+  if (scale != 1) digits.pop_back();
+  if (digits.empty() || digits.size() > 19) return false;
+  uint64_t v = 0;
+  for (char c : digits) {
+    if (c < '0' || c > '9') return false;
+    v = v * 10 + static_cast<uint64_t>(c - '0');
+  }
+  if (v == 0 || v > UINT64_MAX / scale) return false;
+  out = v * scale;
+  return true;
+}
 
 // "0.02" or "2%" -> 0.02; false when it is neither.
 bool parseFraction(const std::string& text, double& out) {
@@ -157,6 +194,7 @@ struct Loaded {
   uint64_t triangles = 0;
   std::vector<std::string> notes;
   double readSeconds = 0, buildSeconds = 0;  // build: voxelization and DAG construction
+  BuildStats buildStats;
 };
 
 Result<Loaded> load(const Options& o, Kind kind, app::ProgressBar& bar) {
@@ -165,6 +203,9 @@ Result<Loaded> load(const Options& o, Kind kind, app::ProgressBar& bar) {
   build.threads = o.threads;
   build.chunkLevels = o.chunkLevels;
   build.progress = bar.callback();
+  build.memoryLimit = o.memoryLimitBytes;
+  build.tmpDir = o.tmpDir;
+  build.stats = &out.buildStats;
   bar.update(Progress{"read", 0, 0});
   const auto start = Clock::now();
   auto built = [&](Clock::time_point read) {
@@ -322,6 +363,11 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(0, kMaxLevels));
   app.add_flag("--zstd", o.zstd,
                ".lsvdag output: compress the node section with zstd (not memory-mappable)");
+  app.add_option("--memory-limit", o.memoryLimit,
+                 "Meshes and .vdb input: memory for the level tables, e.g. 4G, 512M, 100K or "
+                 "bytes; past it they spill to zstd files in --tmpdir. Output is identical");
+  app.add_option("--tmpdir", o.tmpDir,
+                 "Directory for spill files (default: $TMPDIR or /tmp); they are removed at exit");
   app.add_option("--stats-json", o.statsPath,
                  "Write statistics (counts, sizes, timings) as JSON to this file");
   app.add_flag("--lossy", o.lossy,
@@ -388,6 +434,10 @@ int main(int argc, char** argv) {
     return usage(program, "--max-error '" + o.maxError +
                               "' is not a fraction (0.02) or a percentage (2%) >= 0");
   }
+  if (app.count("--memory-limit") && !parseSize(o.memoryLimit, o.memoryLimitBytes)) {
+    return usage(program, "--memory-limit '" + o.memoryLimit +
+                              "' is not a size > 0 such as 4G, 512M, 100K or a number of bytes");
+  }
   o.lossyOptions.threads = o.threads;
 
   const auto t0 = Clock::now();
@@ -453,6 +503,8 @@ int main(int argc, char** argv) {
           o.threads > 0 ? o.threads
                         : static_cast<int>(std::max(1u, std::thread::hardware_concurrency())));
     }
+    j.key("spill_bytes").value(loaded->buildStats.spillBytes);
+    j.key("spill_runs").value(loaded->buildStats.spillRuns);
     j.key("voxels").value(voxels).key("nodes").value(dag.totalNodes());
     j.key("nodes_per_height").beginArray();
     for (int h = 0; h <= dag.levels; ++h) j.value(dag.nodeCount(h));

@@ -7,6 +7,7 @@
 #include <array>
 #include <cstdint>
 #include <memory>
+#include <string>
 #include <vector>
 
 #include "lsvdag/dag.h"
@@ -46,17 +47,36 @@ class VoxelSource {
   virtual std::unique_ptr<ChunkWorker> makeWorker() const = 0;
 };
 
+/// What a build cost beyond RAM.
+struct BuildStats {
+  uint64_t spillBytes = 0;  // compressed bytes written to spill files
+  uint64_t spillRuns = 0;   // runs of the level tables written to disk
+};
+
 struct BuildOptions {
   /// Chunk size C in levels; 0 picks min(L, 9). Must be in [3, L] otherwise.
   int chunkLevels = 0;
   /// Worker threads; 0 uses the hardware concurrency. Output is identical for any value.
   int threads = 0;
   ProgressCallback progress;
+  /// Memory limit in bytes for the level tables; 0: no limit, all in RAM.
+  /// A quarter of it bounds the run of level tables held in RAM before it is
+  /// written to disk, and (again) the sort buffers of the merge at the end;
+  /// the rest is left to the chunk workers and the result, which are not
+  /// bounded by it yet. Output is identical for any value.
+  uint64_t memoryLimit = 0;
+  /// Directory for spill files; empty: $TMPDIR, or /tmp. Spill files are
+  /// named lsvdag-spill-XXXXXX and removed whether the build succeeds or not.
+  std::string tmpDir;
+  /// Filled by a successful build when not null.
+  BuildStats* stats = nullptr;
 };
 
 /// Builds the canonical lossless Dag of a source. Fails with the source's own
 /// error, kInvalidArgument for bad options, kInvalidInput for an empty scene,
-/// kOutOfRange if a height exceeds 2^32 nodes, or kCancelled.
+/// kOutOfRange if a height exceeds 2^32 nodes, kIoError when spill files
+/// cannot be created, written or read (naming the directory or file), or
+/// kCancelled.
 Result<Dag> buildDag(VoxelSource& source, const BuildOptions& options = {});
 
 /// A source over an explicit list of voxel coordinates (duplicates allowed).

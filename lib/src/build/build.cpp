@@ -60,7 +60,15 @@ Result<Dag> buildDag(VoxelSource& source, const BuildOptions& options) {
   threads = static_cast<int>(
       std::min<size_t>(static_cast<size_t>(threads), std::max<size_t>(chunks.size(), 1)));
 
-  std::unique_ptr<detail::LevelTables> tables = detail::makeInMemoryLevelTables(L, C);
+  std::unique_ptr<detail::LevelTables> tables;
+  if (options.memoryLimit > 0) {
+    detail::SpillOptions spill;
+    spill.budgetBytes = std::max<uint64_t>(options.memoryLimit / 4, 1);
+    spill.tmpDir = options.tmpDir;
+    LSVDAG_ASSIGN_OR_RETURN(tables, detail::makeSpillingLevelTables(L, C, std::move(spill)));
+  } else {
+    tables = detail::makeInMemoryLevelTables(L, C);
+  }
   std::vector<uint64_t> nonEmptyChunks;
   nonEmptyChunks.reserve(chunks.size());
   const uint64_t total = chunks.size();
@@ -150,6 +158,7 @@ Result<Dag> buildDag(VoxelSource& source, const BuildOptions& options) {
 
   if (nonEmptyChunks.empty()) return invalidInput("the scene is empty: no voxel is set");
   LSVDAG_ASSIGN_OR_RETURN(detail::MergedLevels merged, tables->finish());
+  if (options.stats != nullptr) *options.stats = tables->stats();
   std::vector<detail::KeyedId> top;
   top.reserve(nonEmptyChunks.size());
   for (size_t i = 0; i < nonEmptyChunks.size(); ++i)

@@ -5,9 +5,11 @@
 
 #include <cstdint>
 #include <memory>
+#include <string>
 #include <vector>
 
 #include "build/dedup_dag.h"
+#include "lsvdag/build.h"
 #include "lsvdag/status.h"
 
 namespace lsvdag::detail {
@@ -23,9 +25,25 @@ class LevelTables {
   /// Adds the local Dag of the next chunk in Morton order (its levels == C).
   virtual Status addChunk(const Dag& chunk) = 0;
   virtual Result<MergedLevels> finish() = 0;
+  /// Spill bytes and runs so far (zero for tables that never spill).
+  virtual BuildStats stats() const { return {}; }
 };
 
 /// Level tables held in RAM: each chunk is merged as it arrives.
 std::unique_ptr<LevelTables> makeInMemoryLevelTables(int levels, int chunkLevels);
+
+struct SpillOptions {
+  /// Memory for the run in RAM (its node arrays and hash sets), and again
+  /// for the sort buffers of finish(). Past it, the run is written to disk.
+  uint64_t budgetBytes = 64ULL << 20;
+  std::string tmpDir;      // empty: $TMPDIR or /tmp
+  size_t mergeFanIn = 16;  // files merged at once by the external sorts
+};
+
+/// Level tables that spill to disk (DESIGN.md §2) and give exactly the
+/// MergedLevels of the in-RAM tables. Fails with kIoError naming the directory
+/// when no spill file can be created there.
+Result<std::unique_ptr<LevelTables>> makeSpillingLevelTables(int levels, int chunkLevels,
+                                                             SpillOptions options);
 
 }  // namespace lsvdag::detail

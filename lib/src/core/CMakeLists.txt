@@ -1,2 +1,2 @@
-target_sources(lsvdag PRIVATE status.cpp version.cpp file_io.cpp)
+target_sources(lsvdag PRIVATE status.cpp version.cpp file_io.cpp spill_file.cpp)
 target_sources(lsvdag PRIVATE checksum.cpp)

@@ -1,0 +1,551 @@
+// Level tables that spill to disk: the same Dag as the in-RAM tables for any
+// memory limit, spill files that never outlive the build, and clear errors
+// for an unwritable directory or a full disk.
+#include <gtest/gtest.h>
+#include <signal.h>
+#include <sys/resource.h>
+#include <sys/stat.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "core/spill_file.h"
+#include "lsvdag/build.h"
+#include "lsvdag/dag.h"
+#include "lsvdag/mesh.h"
+#include "support/run_app.h"
+#include "support/test_support.h"
+
+namespace lsvdag {
+namespace {
+
+using ::testing::HasSubstr;
+using testing::Rng;
+using testing::TempDir;
+using testing::Voxel;
+
+// Scattered voxels, a few solid boxes (many equal subtrees) and a lattice.
+std::vector<Voxel> scene(int levels, uint64_t seed, size_t scattered) {
+  Rng rng(seed);
+  const uint32_t side = 1u << levels;
+  std::vector<Voxel> v;
+  for (size_t i = 0; i < scattered; ++i)
+    v.push_back({rng.below(side), rng.below(side), rng.below(side)});
+  for (int box = 0; box < 4; ++box) {
+    const uint32_t s = std::min<uint32_t>(side / 4, 12);
+    const uint32_t x0 = rng.below(side - s), y0 = rng.below(side - s), z0 = rng.below(side - s);
+    for (uint32_t z = z0; z < z0 + s; ++z)
+      for (uint32_t y = y0; y < y0 + s; ++y)
+        for (uint32_t x = x0; x < x0 + s; ++x) v.push_back({x, y, z});
+  }
+  for (uint32_t z = 0; z < side; z += 4)
+    for (uint32_t x = 0; x < side; x += 2) v.push_back({x, side / 2, z});
+  return v;
+}
+
+TriangleMesh randomMesh(uint64_t seed, int triangles) {
+  Rng rng(seed);
+  TriangleMesh mesh;
+  for (int t = 0; t < triangles; ++t) {
+    std::array<double, 9> v;
+    const double s = t % 4 == 0 ? 128 : 12;
+    for (int k = 0; k < 3; ++k) v[static_cast<size_t>(k)] = rng.uniform(0, 128);
+    for (int i = 3; i < 9; ++i)
+      v[static_cast<size_t>(i)] = v[static_cast<size_t>(i % 3)] + rng.uniform(-s, s);
+    testing::addTriangle(mesh, v);
+  }
+  return mesh;
+}
+
+std::vector<std::string> spillFilesIn(const std::string& dir) {
+  std::vector<std::string> out;
+  for (const std::string& name : testing::listDir(dir)) {
+    if (name.rfind("lsvdag-spill-", 0) == 0) out.push_back(name);
+  }
+  return out;
+}
+
+// Runs `fn` in a forked child and returns what it returned ("" when the
+// child did not finish normally is reported as such).
+std::string inChild(const std::function<std::string()>& fn) {
+  int fds[2];
+  if (pipe(fds) != 0) return "pipe failed";
+  const pid_t pid = fork();
+  if (pid == 0) {
+    close(fds[0]);
+    const std::string s = fn();
+    size_t done = 0;
+    while (done < s.size()) {
+      const ssize_t n = write(fds[1], s.data() + done, s.size() - done);
+      if (n <= 0) break;
+      done += static_cast<size_t>(n);
+    }
+    close(fds[1]);
+    _exit(0);
+  }
+  close(fds[1]);
+  std::string out;
+  char buf[4096];
+  ssize_t n;
+  while ((n = read(fds[0], buf, sizeof buf)) > 0) out.append(buf, static_cast<size_t>(n));
+  close(fds[0]);
+  int status = 0;
+  waitpid(pid, &status, 0);
+  if (!WIFEXITED(status) || WEXITSTATUS(status) != 0) return "child crashed: " + out;
+  return out;
+}
+
+Result<Dag> buildVoxels(int levels, const std::vector<Voxel>& voxels, const BuildOptions& o) {
+  auto source = makeVoxelListSource(levels, voxels);
+  if (!source) return source.status();
+  return buildDag(**source, o);
+}
+
+// ---------------------------------------------------------------------------
+// Spill files and the external sort.
+
+TEST(SpillFile, RoundTripAndRemoval) {
+  TempDir dir;
+  detail::SpillCounters counters;
+  detail::SpillFile file;
+  std::vector<uint64_t> data(300000);
+  Rng rng(1);
+  for (uint64_t& d : data) d = rng.next() % 1000;
+  {
+    detail::SpillWriter w;
+    ASSERT_TRUE(w.open(dir.path(), &counters).isOk());
+    ASSERT_TRUE(w.write(data.data(), data.size() * sizeof(uint64_t)).isOk());
+    ASSERT_TRUE(w.finish(file).isOk());
+  }
+  EXPECT_EQ(counters.files, 1u);
+  EXPECT_GT(counters.bytes, 0u);
+  EXPECT_LT(counters.bytes, data.size() * sizeof(uint64_t));
+  ASSERT_EQ(spillFilesIn(dir.path()).size(), 1u);
+  detail::SpillReader r;
+  ASSERT_TRUE(r.open(file).isOk());
+  std::vector<uint64_t> back(data.size());
+  ASSERT_TRUE(r.read(back.data(), back.size() * sizeof(uint64_t)).isOk());
+  EXPECT_EQ(back, data);
+  uint64_t extra;
+  const Status past = r.get(extra);
+  EXPECT_EQ(past.code(), StatusCode::kIoError);
+  EXPECT_THAT(past.message(), HasSubstr(file.path()));
+  file.remove();
+  EXPECT_TRUE(spillFilesIn(dir.path()).empty());
+}
+
+TEST(SpillFile, AnUnfinishedFileIsRemoved) {
+  TempDir dir;
+  {
+    detail::SpillWriter w;
+    ASSERT_TRUE(w.open(dir.path(), nullptr).isOk());
+    ASSERT_TRUE(w.put(uint64_t{42}).isOk());
+    EXPECT_EQ(spillFilesIn(dir.path()).size(), 1u);
+  }
+  EXPECT_TRUE(spillFilesIn(dir.path()).empty());
+}
+
+TEST(SpillFile, ATruncatedFileIsAnError) {
+  TempDir dir;
+  detail::SpillFile file;
+  {
+    detail::SpillWriter w;
+    ASSERT_TRUE(w.open(dir.path(), nullptr).isOk());
+    std::vector<uint32_t> v(100000);
+    for (size_t i = 0; i < v.size(); ++i) v[i] = static_cast<uint32_t>(i * 2654435761u);
+    ASSERT_TRUE(w.write(v.data(), v.size() * 4).isOk());
+    ASSERT_TRUE(w.finish(file).isOk());
+  }
+  ASSERT_EQ(truncate(file.path().c_str(), 1000), 0);
+  detail::SpillReader r;
+  ASSERT_TRUE(r.open(file).isOk());
+  std::vector<uint32_t> v(100000);
+  const Status s = r.read(v.data(), v.size() * 4);
+  EXPECT_EQ(s.code(), StatusCode::kIoError);
+  EXPECT_THAT(s.message(), HasSubstr(file.path()));
+}
+
+struct Pair {
+  uint32_t key;
+  uint32_t tag;
+};
+struct PairLess {
+  bool operator()(const Pair& a, const Pair& b) const {
+    return a.key != b.key ? a.key < b.key : a.tag < b.tag;
+  }
+};
+
+TEST(ExternalSorter, SortsThroughSeveralMergePasses) {
+  TempDir dir;
+  for (size_t count : {size_t{0}, size_t{100}, size_t{20000}}) {
+    for (size_t fanIn : {size_t{2}, size_t{3}, size_t{16}}) {
+      SCOPED_TRACE("count " + std::to_string(count) + " fan-in " + std::to_string(fanIn));
+      detail::SpillCounters counters;
+      // 256 records per sorted run: 20000 records make 79 runs.
+      detail::ExternalSorter<Pair, PairLess> sorter(dir.path(), 1, fanIn, &counters);
+      std::vector<Pair> all;
+      Rng rng(count + fanIn);
+      for (size_t i = 0; i < count; ++i) {
+        const Pair p{rng.below(500), static_cast<uint32_t>(i)};
+        all.push_back(p);
+        ASSERT_TRUE(sorter.add(p).isOk());
+      }
+      ASSERT_TRUE(sorter.finish().isOk());
+      std::sort(all.begin(), all.end(), PairLess{});
+      std::vector<Pair> got;
+      Pair p{};
+      bool have = false;
+      while (true) {
+        ASSERT_TRUE(sorter.next(p, have).isOk());
+        if (!have) break;
+        got.push_back(p);
+      }
+      ASSERT_EQ(got.size(), all.size());
+      for (size_t i = 0; i < got.size(); ++i) {
+        ASSERT_EQ(got[i].key, all[i].key);
+        ASSERT_EQ(got[i].tag, all[i].tag);
+      }
+      if (count == 20000) {
+        EXPECT_GT(counters.files, 79u);
+      }
+    }
+  }
+  EXPECT_TRUE(spillFilesIn(dir.path()).empty());
+}
+
+// ---------------------------------------------------------------------------
+// The same Dag whatever the limit.
+
+TEST(SpillingBuild, VoxelScenesAreIdenticalToTheInMemoryBuild) {
+  TempDir dir;
+  for (int levels : {5, 6, 7, 8, 9}) {
+    const std::vector<Voxel> voxels =
+        scene(levels, 100 + static_cast<uint64_t>(levels), levels >= 8 ? 6000 : 1500);
+    BuildOptions base;
+    base.threads = 1;
+    const Dag reference = testing::buildFromVoxels(levels, voxels, base);
+    ASSERT_TRUE(isCanonical(reference));
+    for (int chunkLevels : {3, 4, levels - 1, levels}) {
+      // Thousands of one-chunk runs would be slow and add nothing.
+      if ((chunkLevels == 3 && levels > 6) || (chunkLevels == 4 && levels > 7)) continue;
+      for (uint64_t limit : {uint64_t{1}, uint64_t{1} << 16, uint64_t{1} << 40}) {
+        SCOPED_TRACE("L=" + std::to_string(levels) + " C=" + std::to_string(chunkLevels) +
+                     " limit=" + std::to_string(limit));
+        BuildStats stats;
+        BuildOptions options;
+        options.chunkLevels = chunkLevels;
+        options.threads = chunkLevels % 2 == 0 ? 2 : 1;
+        options.memoryLimit = limit;
+        options.tmpDir = dir.path();
+        options.stats = &stats;
+        EXPECT_TRUE(
+            testing::identicalDags(reference, testing::buildFromVoxels(levels, voxels, options)));
+        if (limit == 1 && chunkLevels < levels) {
+          EXPECT_GT(stats.spillRuns, 1u);
+          EXPECT_GT(stats.spillBytes, 0u);
+        }
+        if (limit == uint64_t{1} << 40) {
+          EXPECT_EQ(stats.spillRuns, 0u);
+        }
+        EXPECT_TRUE(spillFilesIn(dir.path()).empty());
+      }
+    }
+  }
+}
+
+TEST(SpillingBuild, MeshesAreIdenticalToTheInMemoryBuild) {
+  TempDir dir;
+  const TriangleMesh mesh = randomMesh(31, 60);
+  const MeshFit fit = testing::cubeFit(0, 128);
+  for (int levels : {5, 7, 9}) {
+    BuildOptions base;
+    base.threads = 1;
+    const Dag reference = testing::buildFromMesh(mesh, levels, fit, base);
+    ASSERT_GT(voxelCount(reference), 1000u);
+    for (int chunkLevels : {3, 5, levels}) {
+      if (chunkLevels == 3 && levels > 7) continue;
+      for (uint64_t limit : {uint64_t{1}, uint64_t{1} << 20}) {
+        SCOPED_TRACE("L=" + std::to_string(levels) + " C=" + std::to_string(chunkLevels) +
+                     " limit=" + std::to_string(limit));
+        BuildStats stats;
+        BuildOptions options;
+        options.chunkLevels = chunkLevels;
+        options.threads = 2;
+        options.memoryLimit = limit;
+        options.tmpDir = dir.path();
+        options.stats = &stats;
+        EXPECT_TRUE(
+            testing::identicalDags(reference, testing::buildFromMesh(mesh, levels, fit, options)));
+        if (limit == 1 && chunkLevels < levels) {
+          EXPECT_GT(stats.spillRuns, 1u);
+        }
+      }
+    }
+  }
+  EXPECT_TRUE(spillFilesIn(dir.path()).empty());
+}
+
+TEST(SpillingBuild, WithoutALimitNothingIsSpilled) {
+  BuildStats stats;
+  stats.spillRuns = 7;
+  BuildOptions options;
+  options.stats = &stats;
+  testing::buildFromVoxels(6, scene(6, 3, 500), options);
+  EXPECT_EQ(stats.spillRuns, 0u);
+  EXPECT_EQ(stats.spillBytes, 0u);
+}
+
+// ---------------------------------------------------------------------------
+// Spill files never outlive the build.
+
+// Fails at one chunk, after the chunks before it were built.
+class FailingSource : public VoxelSource {
+ public:
+  FailingSource(std::unique_ptr<VoxelSource> inner, size_t failAt)
+      : inner_(std::move(inner)), failAt_(failAt) {}
+  int levels() const override { return inner_->levels(); }
+  GridTransform transform() const override { return inner_->transform(); }
+  Result<std::vector<uint64_t>> prepare(int chunkLevels) override {
+    auto chunks = inner_->prepare(chunkLevels);
+    if (chunks.isOk() && failAt_ < chunks->size()) failChunk_ = (*chunks)[failAt_];
+    return chunks;
+  }
+  std::unique_ptr<ChunkWorker> makeWorker() const override {
+    return std::make_unique<Worker>(inner_->makeWorker(), failChunk_);
+  }
+
+ private:
+  class Worker : public ChunkWorker {
+   public:
+    Worker(std::unique_ptr<ChunkWorker> inner, uint64_t failChunk)
+        : inner_(std::move(inner)), failChunk_(failChunk) {}
+    Status leaves(uint64_t chunk, std::vector<LeafEntry>& out) override {
+      if (chunk == failChunk_) return invalidInput("chunk " + std::to_string(chunk) + " is bad");
+      return inner_->leaves(chunk, out);
+    }
+
+   private:
+    std::unique_ptr<ChunkWorker> inner_;
+    uint64_t failChunk_;
+  };
+  std::unique_ptr<VoxelSource> inner_;
+  size_t failAt_;
+  uint64_t failChunk_ = UINT64_MAX;
+};
+
+TEST(SpillingBuild, SpillFilesAreRemovedAfterSuccess) {
+  TempDir dir;
+  size_t seen = 0;
+  BuildStats stats;
+  BuildOptions options;
+  options.chunkLevels = 4;
+  options.memoryLimit = 1;
+  options.tmpDir = dir.path();
+  options.stats = &stats;
+  options.progress = [&](const Progress&) {
+    seen = std::max(seen, spillFilesIn(dir.path()).size());
+    return true;
+  };
+  testing::buildFromVoxels(7, scene(7, 9, 2000), options);
+  EXPECT_GT(seen, 0u);  // they did exist during the build
+  EXPECT_GT(stats.spillRuns, 1u);
+  EXPECT_TRUE(spillFilesIn(dir.path()).empty());
+}
+
+TEST(SpillingBuild, SpillFilesAreRemovedAfterAFailure) {
+  for (int threads : {1, 2}) {
+    TempDir dir;
+    auto inner = makeVoxelListSource(7, scene(7, 9, 2000));
+    ASSERT_TRUE(inner.isOk());
+    FailingSource source(std::move(inner).value(), 40);
+    size_t seen = 0;
+    BuildOptions options;
+    options.chunkLevels = 4;
+    options.threads = threads;
+    options.memoryLimit = 1;
+    options.tmpDir = dir.path();
+    options.progress = [&](const Progress&) {
+      seen = std::max(seen, spillFilesIn(dir.path()).size());
+      return true;
+    };
+    auto dag = buildDag(source, options);
+    ASSERT_FALSE(dag.isOk());
+    EXPECT_EQ(dag.status().code(), StatusCode::kInvalidInput);
+    EXPECT_GT(seen, 0u);
+    EXPECT_TRUE(spillFilesIn(dir.path()).empty());
+  }
+}
+
+TEST(SpillingBuild, SpillFilesAreRemovedAfterCancellation) {
+  for (int threads : {1, 2}) {
+    TempDir dir;
+    int calls = 0;
+    size_t seen = 0;
+    BuildOptions options;
+    options.chunkLevels = 4;
+    options.threads = threads;
+    options.memoryLimit = 1;
+    options.tmpDir = dir.path();
+    options.progress = [&](const Progress&) {
+      seen = std::max(seen, spillFilesIn(dir.path()).size());
+      return ++calls < 30;
+    };
+    auto dag = buildVoxels(7, scene(7, 9, 2000), options);
+    ASSERT_FALSE(dag.isOk());
+    EXPECT_EQ(dag.status().code(), StatusCode::kCancelled);
+    EXPECT_GT(seen, 0u);
+    EXPECT_TRUE(spillFilesIn(dir.path()).empty());
+  }
+}
+
+// ---------------------------------------------------------------------------
+// Errors.
+
+TEST(SpillingBuild, AMissingTmpDirIsAnIoErrorNamingIt) {
+  TempDir dir;
+  const std::string missing = dir.file("no-such-dir");
+  BuildOptions options;
+  options.memoryLimit = 1;
+  options.tmpDir = missing;
+  auto dag = buildVoxels(6, scene(6, 1, 100), options);
+  ASSERT_FALSE(dag.isOk());
+  EXPECT_EQ(dag.status().code(), StatusCode::kIoError);
+  EXPECT_THAT(dag.status().message(), HasSubstr(missing));
+  EXPECT_THAT(dag.status().message(), HasSubstr("No such file"));
+  EXPECT_TRUE(testing::listDir(dir.path()).empty());
+}
+
+TEST(SpillingBuild, AReadOnlyTmpDirIsAnIoErrorNamingIt) {
+  TempDir dir;
+  const std::string ro = dir.file("read-only");
+  ASSERT_EQ(mkdir(ro.c_str(), 0555), 0);
+  ASSERT_EQ(chmod(dir.path().c_str(), 0755), 0);
+  // Root ignores permissions: build as an unprivileged user in a child.
+  const std::string got = inChild([&]() -> std::string {
+    if (geteuid() == 0 && setuid(65534) != 0) return "setuid failed";
+    BuildOptions options;
+    options.memoryLimit = 1;
+    options.tmpDir = ro;
+    auto dag = buildVoxels(6, scene(6, 1, 100), options);
+    if (dag.isOk()) return "built";
+    return std::string(statusCodeName(dag.status().code())) + "|" + dag.status().message();
+  });
+  EXPECT_THAT(got, HasSubstr(statusCodeName(StatusCode::kIoError)));
+  EXPECT_THAT(got, HasSubstr(ro));
+  EXPECT_THAT(got, HasSubstr("Permission denied"));
+  EXPECT_TRUE(testing::listDir(ro).empty());
+}
+
+TEST(SpillingBuild, AFullDiskIsAnIoErrorAndLeavesNoSpillFiles) {
+  TempDir dir;
+  for (int threads : {1, 2}) {
+    const std::string got = inChild([&]() -> std::string {
+      signal(SIGXFSZ, SIG_IGN);
+      rlimit limit{};
+      limit.rlim_cur = limit.rlim_max = 2000;
+      if (setrlimit(RLIMIT_FSIZE, &limit) != 0) return "setrlimit failed";
+      BuildOptions options;
+      options.chunkLevels = 5;
+      options.threads = threads;
+      options.memoryLimit = 1 << 20;
+      options.tmpDir = dir.path();
+      auto dag = buildVoxels(8, scene(8, 4, 30000), options);
+      if (dag.isOk()) return "built";
+      return std::string(statusCodeName(dag.status().code())) + "|" + dag.status().message();
+    });
+    EXPECT_THAT(got, HasSubstr(statusCodeName(StatusCode::kIoError)));
+    EXPECT_THAT(got, HasSubstr(dir.path() + "/lsvdag-spill-"));
+    EXPECT_THAT(got, HasSubstr("File too large"));
+    EXPECT_TRUE(spillFilesIn(dir.path()).empty());
+  }
+}
+
+// ---------------------------------------------------------------------------
+// Through lsvdag-convert.
+
+#ifdef LSVDAG_CONVERT_EXE
+const std::string kConvert = LSVDAG_CONVERT_EXE;
+const std::string kSample = LSVDAG_SAMPLE_MESH;
+
+uint64_t jsonNumber(const std::string& json, const std::string& key) {
+  const size_t at = json.find("\"" + key + "\":");
+  if (at == std::string::npos) return UINT64_MAX;
+  return std::stoull(json.substr(at + key.size() + 3));
+}
+
+TEST(SpillingConvert, OutputIsByteIdenticalWithATinyMemoryLimit) {
+  TempDir dir, spill;
+  const std::string plain = dir.file("plain.lsvdag");
+  testing::AppRun r = testing::runApp(kConvert, {kSample, plain, "--levels", "8", "-q"});
+  ASSERT_EQ(r.exitCode, 0) << r.err;
+  for (const std::vector<std::string>& extra :
+       std::vector<std::vector<std::string>>{{}, {"--chunk-levels", "5", "-j", "2"}}) {
+    const std::string out = dir.file("spilled.lsvdag");
+    const std::string stats = dir.file("stats.json");
+    std::vector<std::string> args = {kSample,          out,   "--levels", "8",
+                                     "--memory-limit", "1K",  "--tmpdir", spill.path(),
+                                     "--stats-json",   stats, "-q"};
+    args.insert(args.end(), extra.begin(), extra.end());
+    r = testing::runApp(kConvert, args);
+    ASSERT_EQ(r.exitCode, 0) << r.err;
+    EXPECT_EQ(testing::readBytes(out), testing::readBytes(plain));
+    const std::string json = testing::readBytes(stats);
+    EXPECT_GT(jsonNumber(json, "spill_bytes"), 0u) << json;
+    EXPECT_GE(jsonNumber(json, "spill_runs"), extra.empty() ? 1u : 2u) << json;
+    EXPECT_TRUE(testing::listDir(spill.path()).empty());
+  }
+  const std::string stats = dir.file("plain.json");
+  r = testing::runApp(kConvert, {kSample, plain, "--levels", "6", "--stats-json", stats, "-q"});
+  ASSERT_EQ(r.exitCode, 0) << r.err;
+  EXPECT_EQ(jsonNumber(testing::readBytes(stats), "spill_runs"), 0u);
+}
+
+TEST(SpillingConvert, ABadMemoryLimitIsAUsageError) {
+  TempDir dir;
+  const std::string out = dir.file("o.lsvdag");
+  for (const char* bad :
+       {"", "0", "abc", "4X", "-1", "1.5G", "G", "99999999999999999999", "20000000000000000000K"}) {
+    SCOPED_TRACE(bad);
+    testing::AppRun r =
+        testing::runApp(kConvert, {kSample, out, "--levels", "6", "--memory-limit", bad});
+    EXPECT_EQ(r.exitCode, 2);
+    EXPECT_THAT(r.err, HasSubstr("--memory-limit"));
+    EXPECT_FALSE(testing::fileExists(out));
+  }
+  for (const char* good : {"100K", "512m", "4G", "123456"}) {
+    SCOPED_TRACE(good);
+    testing::AppRun r = testing::runApp(kConvert, {kSample, out, "--levels", "6", "--memory-limit",
+                                                   good, "--tmpdir", dir.path(), "-q"});
+    EXPECT_EQ(r.exitCode, 0) << r.err;
+  }
+}
+
+TEST(SpillingConvert, AnUnusableTmpDirExitsOneAndWritesNothing) {
+  TempDir dir;
+  const std::string out = dir.file("o.lsvdag");
+  const std::string missing = dir.file("missing");
+  testing::AppRun r = testing::runApp(
+      kConvert, {kSample, out, "--levels", "6", "--memory-limit", "1K", "--tmpdir", missing});
+  EXPECT_EQ(r.exitCode, 1);
+  EXPECT_THAT(r.err, HasSubstr(missing));
+  EXPECT_FALSE(testing::fileExists(out));
+  EXPECT_TRUE(testing::listDir(dir.path()).empty());
+  if (geteuid() != 0) {  // root may write to a read-only directory
+    const std::string ro = dir.file("ro");
+    ASSERT_EQ(mkdir(ro.c_str(), 0555), 0);
+    r = testing::runApp(kConvert,
+                        {kSample, out, "--levels", "6", "--memory-limit", "1K", "--tmpdir", ro});
+    EXPECT_EQ(r.exitCode, 1);
+    EXPECT_THAT(r.err, HasSubstr(ro));
+    EXPECT_FALSE(testing::fileExists(out));
+    EXPECT_TRUE(testing::listDir(ro).empty());
+  }
+}
+#endif
+
+}  // namespace
+}  // namespace lsvdag
