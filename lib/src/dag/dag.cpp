@@ -5,6 +5,7 @@
 #include "core/bits.h"
 #include "core/id_hash_set.h"
 #include "dag/reduce.h"
+#include "dag/sizes.h"
 #include "lsvdag/diff.h"
 
 namespace lsvdag {
@@ -355,13 +356,16 @@ Result<Dag> coarsen(const Dag& dag, int height) {
   return out;
 }
 
-DagSizes dagSizes(const Dag& dag) {
-  DagSizes s;
-  uint64_t interiorWords = 0;
-  for (const InteriorLevel& l : dag.interior) interiorWords += l.nodeCount() + l.children.size();
-  s.svdagWords = interiorWords + 2 * dag.leaves.size();
-  // Paper accounting: each leaf is a header plus one pointer per non-empty 2^3
-  // brick, and each distinct non-empty brick byte is a one-word node.
+namespace detail {
+
+uint64_t paperBytesAt(const Dag& dag, int h) {
+  if (dag.empty() || h < kLeafHeight || h > dag.levels) return 0;
+  if (h > kLeafHeight) {
+    const InteriorLevel& l = dag.level(h);
+    return 4 * (uint64_t{l.nodeCount()} + l.children.size());
+  }
+  // Each leaf is a header plus one pointer per non-empty 2^3 brick, and each
+  // distinct non-empty brick byte is a one-word node.
   uint64_t leafWords = 0;
   bool seen[256] = {};
   for (uint64_t w : dag.leaves) {
@@ -376,7 +380,17 @@ DagSizes dagSizes(const Dag& dag) {
   }
   uint64_t distinct = 0;
   for (int i = 1; i < 256; ++i) distinct += seen[i] ? 1 : 0;
-  s.paperBytes = 4 * (interiorWords + leafWords + distinct);
+  return 4 * (leafWords + distinct);
+}
+
+}  // namespace detail
+
+DagSizes dagSizes(const Dag& dag) {
+  DagSizes s;
+  uint64_t interiorWords = 0;
+  for (const InteriorLevel& l : dag.interior) interiorWords += l.nodeCount() + l.children.size();
+  s.svdagWords = interiorWords + 2 * dag.leaves.size();
+  for (int h = kLeafHeight; h <= dag.levels; ++h) s.paperBytes += detail::paperBytesAt(dag, h);
   return s;
 }
 

@@ -19,6 +19,7 @@
 #include "core/bits.h"
 #include "core/parallel.h"
 #include "dag/reduce.h"
+#include "dag/sizes.h"
 #include "lossy/islands.h"
 #include "lossy/leaf_similarity.h"
 #include "lossy/markov_clustering.h"
@@ -70,38 +71,10 @@ Status checkOptions(const LossyOptions& o) {
   return Status::ok();
 }
 
-// This height's share of the paper's size accounting (DESIGN.md §6); the
-// distinct 2³ bricks are counted with the leaves.
-uint64_t paperBytesAt(const Dag& dag, int h) {
-  if (dag.empty() || h < kLeafHeight || h > dag.levels) return 0;
-  uint64_t words = 0;
-  if (h == kLeafHeight) {
-    bool brick[256] = {};
-    for (uint64_t w : dag.leaves) {
-      words += 1;
-      for (int i = 0; i < 8; ++i) {
-        const uint8_t b = static_cast<uint8_t>(w >> (8 * i));
-        if (b) {
-          ++words;
-          brick[b] = true;
-        }
-      }
-    }
-    for (bool b : brick) words += b ? 1 : 0;
-  } else {
-    const InteriorLevel& l = dag.level(h);
-    words = l.nodeCount() + l.children.size();
-  }
-  return 4 * words;
-}
-
+// One node's bytes in the paper's accounting (its bricks' shared nodes aside).
 uint64_t nodePaperBytes(const Dag& dag, int h, uint32_t id) {
-  if (h == kLeafHeight) {
-    const uint64_t w = dag.leaves[id];
-    uint64_t words = 1;
-    for (int i = 0; i < 8; ++i) words += ((w >> (8 * i)) & 0xff) ? 1 : 0;
-    return 4 * words;
-  }
+  if (h == kLeafHeight)
+    return 4 * (1 + static_cast<uint64_t>(detail::popcount8(detail::blockMask(dag.leaves[id]))));
   const InteriorLevel& l = dag.level(h);
   return 4 * (1 + l.firstChild[id + 1] - l.firstChild[id]);
 }
@@ -496,8 +469,8 @@ Result<LossyResult> compressLossy(const Dag& dag, const LossyOptions& options) {
 
   for (LossyHeightReport& hr : report.heights) {
     hr.nodesAfter = result.dag.nodeCount(hr.height);
-    hr.paperBytesBefore = paperBytesAt(dag, hr.height);
-    hr.paperBytesAfter = paperBytesAt(result.dag, hr.height);
+    hr.paperBytesBefore = detail::paperBytesAt(dag, hr.height);
+    hr.paperBytesAfter = detail::paperBytesAt(result.dag, hr.height);
   }
   const auto t3 = Clock::now();
   LSVDAG_ASSIGN_OR_RETURN(const VoxelDiff diff, diffVoxels(dag, result.dag));
