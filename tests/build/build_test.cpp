@@ -196,16 +196,7 @@ TEST(BuildDag, OutputIsIdenticalForAnyChunkSizeAndThreadCount) {
 
 TEST(BuildDag, MeshOutputIsIdenticalForAnyChunkSizeAndThreadCount) {
   const int levels = 7;
-  Rng rng(31);
-  TriangleMesh mesh;
-  for (int t = 0; t < 40; ++t) {
-    std::array<double, 9> v;
-    const double s = t % 4 == 0 ? 128 : 12;
-    for (int k = 0; k < 3; ++k) v[static_cast<size_t>(k)] = rng.uniform(0, 128);
-    for (int i = 3; i < 9; ++i)
-      v[static_cast<size_t>(i)] = v[static_cast<size_t>(i % 3)] + rng.uniform(-s, s);
-    testing::addTriangle(mesh, v);
-  }
+  const TriangleMesh mesh = testing::randomMesh(31, 40);
   const MeshFit fit = testing::cubeFit(0, 128);
   BuildOptions base;
   base.threads = 1;

@@ -47,20 +47,6 @@ std::vector<Voxel> scene(int levels, uint64_t seed, size_t scattered) {
   return v;
 }
 
-TriangleMesh randomMesh(uint64_t seed, int triangles) {
-  Rng rng(seed);
-  TriangleMesh mesh;
-  for (int t = 0; t < triangles; ++t) {
-    std::array<double, 9> v;
-    const double s = t % 4 == 0 ? 128 : 12;
-    for (int k = 0; k < 3; ++k) v[static_cast<size_t>(k)] = rng.uniform(0, 128);
-    for (int i = 3; i < 9; ++i)
-      v[static_cast<size_t>(i)] = v[static_cast<size_t>(i % 3)] + rng.uniform(-s, s);
-    testing::addTriangle(mesh, v);
-  }
-  return mesh;
-}
-
 std::vector<std::string> spillFilesIn(const std::string& dir) {
   std::vector<std::string> out;
   for (const std::string& name : testing::listDir(dir)) {
@@ -259,7 +245,7 @@ TEST(SpillingBuild, VoxelScenesAreIdenticalToTheInMemoryBuild) {
 
 TEST(SpillingBuild, MeshesAreIdenticalToTheInMemoryBuild) {
   TempDir dir;
-  const TriangleMesh mesh = randomMesh(31, 60);
+  const TriangleMesh mesh = testing::randomMesh(31, 60);
   const MeshFit fit = testing::cubeFit(0, 128);
   for (int levels : {5, 7, 9}) {
     BuildOptions base;

@@ -12,12 +12,6 @@ namespace {
 
 using VoxelSet = std::set<Voxel>;
 
-VoxelSet voxelsOf(const Dag& dag) {
-  VoxelSet s;
-  forEachVoxel(dag, [&](uint32_t x, uint32_t y, uint32_t z) { s.insert({x, y, z}); });
-  return s;
-}
-
 uint64_t bruteForceDifference(const VoxelSet& a, const VoxelSet& b) {
   uint64_t d = 0;
   for (const Voxel& v : a) d += b.count(v) ? 0 : 1;
@@ -59,7 +53,7 @@ TEST(LossyPass, ExactErrorEqualsABruteForceDiff) {
       const LossyResult r = compress(dag, o);
       ASSERT_TRUE(checkStructure(r.dag).isOk());
       EXPECT_TRUE(isCanonical(r.dag));
-      const VoxelSet before = voxelsOf(dag), after = voxelsOf(r.dag);
+      const VoxelSet before = voxelSet(dag), after = voxelSet(r.dag);
       const uint64_t brute = bruteForceDifference(before, after);
       EXPECT_EQ(r.report.voxels, before.size());
       EXPECT_EQ(r.report.voxelsChanged, brute) << "L=" << levels << " p=" << p;
@@ -91,7 +85,7 @@ TEST(LossyPass, ChangesStayInsideBricksOfTheInput) {
     o.diffFactor = 4.0;  // aggressive: many changes
     o.maxRefCount = 3;
     const LossyResult r = compress(dag, o);
-    const VoxelSet before = voxelsOf(dag), after = voxelsOf(r.dag);
+    const VoxelSet before = voxelSet(dag), after = voxelSet(r.dag);
     std::set<Voxel> bricks;
     for (const Voxel& v : before) bricks.insert({v[0] / 2, v[1] / 2, v[2] / 2});
     uint64_t changed = 0;
@@ -140,7 +134,7 @@ TEST(LossyPass, BudgetIsNeverPassed) {
   for (double fraction : {0.0, 0.1, 0.25, 0.5, 0.75, 1.0}) {
     o.maxError = full * fraction;
     const LossyResult r = compress(dag, o);
-    const uint64_t brute = bruteForceDifference(voxelsOf(dag), voxelsOf(r.dag));
+    const uint64_t brute = bruteForceDifference(voxelSet(dag), voxelSet(r.dag));
     EXPECT_EQ(r.report.voxelsChanged, brute);
     EXPECT_LE(r.report.error(), o.maxError) << "budget " << o.maxError;
     EXPECT_GE(r.report.voxelsChanged, lastChanged) << "a larger budget changes more";
@@ -190,7 +184,7 @@ TEST(LossyPass, StrictReplacesOnlyMembersWithinTheThreshold) {
   o.strict = false;
   const LossyResult loose = compress(dag, o);
   EXPECT_LE(strict.report.merges, loose.report.merges);
-  EXPECT_EQ(strict.report.voxelsChanged, bruteForceDifference(voxelsOf(dag), voxelsOf(strict.dag)));
+  EXPECT_EQ(strict.report.voxelsChanged, bruteForceDifference(voxelSet(dag), voxelSet(strict.dag)));
 }
 
 TEST(LossyPass, MaxRefCountWidensTheCandidates) {

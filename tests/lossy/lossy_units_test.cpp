@@ -206,12 +206,6 @@ TEST(TopologyHash, EqualExactlyWhenStructureAboveTheBricksIsEqual) {
   EXPECT_EQ(t2[6][at6.at({0, 0, 0})], t2[6][at6.at({64, 0, 0})]);
 }
 
-std::set<Voxel> voxelsOf(const Dag& dag) {
-  std::set<Voxel> s;
-  forEachVoxel(dag, [&](uint32_t x, uint32_t y, uint32_t z) { s.insert({x, y, z}); });
-  return s;
-}
-
 // Voxels of the subtree of height h at `corner`, relative to it.
 std::set<Voxel> subtreeVoxels(const std::set<Voxel>& all, const Voxel& corner, int h) {
   std::set<Voxel> s;
@@ -252,7 +246,7 @@ TEST(SubtreeDistance, EqualsBruteForceAndAbortsEarly) {
       if (s == 7) voxels.push_back({s * 16 + 15, 15, 15});  // another topology
     }
     const Dag dag = buildFromVoxels(7, voxels);
-    const std::set<Voxel> all = voxelsOf(dag);
+    const std::set<Voxel> all = voxelSet(dag);
     const auto at = nodesByCorner(dag, 4);
     uint64_t compared = 0;
     for (const auto& [ca, a] : at) {

@@ -145,6 +145,26 @@ void addTriangle(TriangleMesh& mesh, const std::array<double, 9>& v) {
   for (uint32_t i = 0; i < 3; ++i) mesh.indices.push_back(base + i);
 }
 
+TriangleMesh randomMesh(uint64_t seed, int triangles) {
+  Rng rng(seed);
+  TriangleMesh mesh;
+  for (int t = 0; t < triangles; ++t) {
+    std::array<double, 9> v;
+    const double s = t % 4 == 0 ? 128 : 12;
+    for (int k = 0; k < 3; ++k) v[static_cast<size_t>(k)] = rng.uniform(0, 128);
+    for (int i = 3; i < 9; ++i)
+      v[static_cast<size_t>(i)] = v[static_cast<size_t>(i % 3)] + rng.uniform(-s, s);
+    addTriangle(mesh, v);
+  }
+  return mesh;
+}
+
+std::set<Voxel> voxelSet(const Dag& dag) {
+  std::set<Voxel> s;
+  forEachVoxel(dag, [&](uint32_t x, uint32_t y, uint32_t z) { s.insert({x, y, z}); });
+  return s;
+}
+
 TempDir::TempDir() {
   std::string pattern = (std::filesystem::temp_directory_path() / "lsvdag-test-XXXXXX").string();
   if (mkdtemp(pattern.data()) == nullptr) {

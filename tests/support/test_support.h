@@ -6,6 +6,7 @@
 
 #include <array>
 #include <cstdint>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -61,6 +62,13 @@ MeshFit cubeFit(double lo, double hi);
 
 /// Appends a triangle with its own three vertices.
 void addTriangle(TriangleMesh& mesh, const std::array<double, 9>& v);
+
+/// `triangles` random triangles in about [0,128]^3: every fourth one large
+/// (edges up to 128), the rest small (up to 12), so they cross chunks.
+TriangleMesh randomMesh(uint64_t seed, int triangles);
+
+/// The set voxels of a Dag, expanded (small scenes only).
+std::set<Voxel> voxelSet(const Dag& dag);
 
 /// A fresh directory under the system temp dir, removed with its contents.
 class TempDir {
