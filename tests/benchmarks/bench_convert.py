@@ -9,28 +9,18 @@ usage: bench_convert.py --bin BUILD/apps --data ../shared/data \
            [--models bunny.obj dragon.ply] [--levels 10 11 12 13] [--threads 2] [--repeat 3]
 """
 import argparse
-import json
 import os
-import re
-import subprocess
 import sys
 import tempfile
+
+sys.dont_write_bytecode = True  # no __pycache__ in the source tree
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from bench_lossy import run_convert  # noqa: E402  (the timed run, shared)
 
 
 def run_once(convert, mesh, level, threads, workdir):
     out = os.path.join(workdir, "out.lsvdag")
-    stats = os.path.join(workdir, "stats.json")
-    cmd = ["/usr/bin/time", "-v", convert, mesh, out, "--levels", str(level), "-j", str(threads),
-           "--quiet", "--stats-json", stats]
-    p = subprocess.run(cmd, capture_output=True, text=True)
-    if p.returncode != 0:
-        sys.exit(f"failed: {' '.join(cmd)}\n{p.stderr}")
-    wall = re.search(r"Elapsed \(wall clock\) time \(h:mm:ss or m:ss\): (\S+)", p.stderr).group(1)
-    parts = [float(x) for x in wall.split(":")]
-    seconds = sum(v * 60 ** (len(parts) - 1 - i) for i, v in enumerate(parts))
-    rss_kb = int(re.search(r"Maximum resident set size \(kbytes\): (\d+)", p.stderr).group(1))
-    with open(stats) as f:
-        s = json.load(f)
+    seconds, rss_kb, s = run_convert(convert, [mesh, out, "--levels", level, "-j", threads], workdir)
     s["file_bytes"] = os.path.getsize(out)
     return seconds, rss_kb, s
 
