@@ -38,6 +38,23 @@ std::vector<Voxel> noisyShell(int levels, uint64_t seed, double noise = 0.15) {
   return voxels;
 }
 
+// Block-aligned slabs, two voxels thick, whose row within each 16³ region
+// depends on the region (five topologies), with sparse holes: many similar
+// height-3 subtrees in a few topology groups.
+std::vector<Voxel> holeySlabs(int levels, uint64_t seed) {
+  Rng rng(seed);
+  std::vector<Voxel> voxels;
+  for (uint32_t x = 0; x < (1u << levels); ++x) {
+    for (uint32_t y = 0; y < (1u << levels); ++y) {
+      for (uint32_t z = 0; z < (1u << levels); ++z) {
+        const uint32_t row = ((x >> 4) + 3 * (y >> 4) + 5 * (z >> 4)) % 5;
+        if (((z & 15) >> 1) == row && rng.uniform(0, 1) > 0.01) voxels.push_back({x, y, z});
+      }
+    }
+  }
+  return voxels;
+}
+
 LossyResult compress(const Dag& dag, const LossyOptions& options = {}) {
   auto result = compressLossy(dag, options);
   EXPECT_TRUE(result.isOk()) << result.status().message();
@@ -119,6 +136,44 @@ TEST(LossyPass, SameOutputForAnyThreadCount) {
     EXPECT_EQ(one.report.voxelsChanged, many.report.voxelsChanged);
   }
   EXPECT_GT(one.report.merges, 0u);
+}
+
+TEST(LossyPass, SameOutputForAnyBatchSize) {
+  // A memory limit sets how many candidates are compared and clustered at a
+  // time; islands never span batches, and merges keep their order (which the
+  // error budget's ties follow), so the result is the same.
+  const Dag dag = buildFromVoxels(7, holeySlabs(7, 43));
+  for (double budget : {-1.0, 0.002}) {
+    LossyOptions o;
+    o.diffFactor = 4.0;
+    o.maxError = budget;
+    const LossyResult whole = compress(dag, o);
+    ASSERT_GT(whole.report.heights.size(), 2u);
+    // Several times the smallest batch (64 candidates) at height 3, in
+    // islands larger than it.
+    EXPECT_GT(whole.report.heights[1].candidates, 4 * 64u);
+    EXPECT_GT(whole.report.heights[1].largestIsland, 64u);
+    for (uint64_t limit : {uint64_t{1}, uint64_t{200} << 10}) {
+      o.memoryLimit = limit;
+      for (int t : {1, 2}) {
+        o.threads = t;
+        const LossyResult batched = compress(dag, o);
+        EXPECT_TRUE(identicalDags(whole.dag, batched.dag)) << limit << " bytes, " << t;
+        ASSERT_EQ(batched.report.heights.size(), whole.report.heights.size());
+        for (size_t i = 0; i < whole.report.heights.size(); ++i) {
+          const LossyHeightReport &a = whole.report.heights[i], &b = batched.report.heights[i];
+          EXPECT_EQ(a.edges, b.edges);
+          EXPECT_EQ(a.islands, b.islands);
+          EXPECT_EQ(a.largestIsland, b.largestIsland);
+          EXPECT_EQ(a.clusters, b.clusters);
+          EXPECT_EQ(a.replaced, b.replaced);
+          EXPECT_EQ(a.voxelsChanged, b.voxelsChanged);
+        }
+        EXPECT_EQ(batched.report.voxelsChanged, whole.report.voxelsChanged);
+      }
+    }
+    EXPECT_GT(whole.report.merges, 0u);
+  }
 }
 
 TEST(LossyPass, BudgetIsNeverPassed) {

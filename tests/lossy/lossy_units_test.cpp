@@ -293,7 +293,7 @@ TEST(Islands, ComponentsOrderedByLowestVertex) {
   ASSERT_EQ(islands[2].edges.size(), 2u);
   EXPECT_EQ(islands[2].edges[0].a, 1u);
   EXPECT_EQ(islands[2].edges[0].b, 2u);
-  EXPECT_TRUE(detail::findIslands(4, {}).empty());
+  EXPECT_TRUE(detail::findIslands(4, std::vector<WeightedEdge>{}).empty());
 }
 
 TEST(Islands, UnionFindAgreesWithAFloodFill) {
@@ -337,6 +337,25 @@ TEST(Islands, UnionFindAgreesWithAFloodFill) {
     edgeCount += islands[i].edges.size();
   }
   EXPECT_EQ(edgeCount, edges.size());
+
+  // Handed over in uneven parts (some empty), the edges give the same islands.
+  std::vector<std::vector<detail::WeightedEdge>> parts(1);
+  for (size_t i = 0; i < edges.size(); ++i) {
+    if (rng.below(5) == 0) parts.emplace_back();
+    parts.back().push_back(edges[i]);
+  }
+  parts.emplace_back();
+  ASSERT_GT(parts.size(), 10u);
+  const auto fromParts = detail::findIslands(n, std::move(parts));
+  ASSERT_EQ(fromParts.size(), islands.size());
+  for (size_t i = 0; i < islands.size(); ++i) {
+    EXPECT_EQ(fromParts[i].vertices, islands[i].vertices);
+    ASSERT_EQ(fromParts[i].edges.size(), islands[i].edges.size());
+    for (size_t k = 0; k < islands[i].edges.size(); ++k) {
+      EXPECT_EQ(fromParts[i].edges[k].a, islands[i].edges[k].a);
+      EXPECT_EQ(fromParts[i].edges[k].b, islands[i].edges[k].b);
+    }
+  }
 }
 
 TEST(Representatives, LargestWeightSumWithTiesToTheLowestVertex) {

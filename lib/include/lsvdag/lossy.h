@@ -29,6 +29,12 @@ struct LossyOptions {
   double maxError = -1.0;
   /// Worker threads; 0 uses the hardware concurrency. Output is identical for any value.
   int threads = 0;
+  /// Working memory in bytes for one batch of candidates, beyond the input
+  /// and output Dags and 8 bytes per node of reference counts: each height's
+  /// candidates are compared and clustered in batches of whole topology
+  /// groups, about 1 KiB per candidate. 0: batches of 2^20 candidates. The
+  /// output is identical for any value.
+  uint64_t memoryLimit = 0;
   ProgressCallback progress;
 };
 

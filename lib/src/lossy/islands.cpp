@@ -1,6 +1,8 @@
 #include "lossy/islands.h"
 
+#include <cstddef>
 #include <numeric>
+#include <utility>
 
 namespace lsvdag::detail {
 
@@ -25,20 +27,22 @@ void DisjointSets::unite(uint32_t a, uint32_t b) {
   size_[a] += size_[b];
 }
 
-std::vector<Island> findIslands(uint32_t n, const std::vector<WeightedEdge>& edges) {
+std::vector<Island> findIslands(uint32_t n, std::vector<std::vector<WeightedEdge>>&& parts) {
   DisjointSets sets(n);
-  for (const WeightedEdge& e : edges) sets.unite(e.a, e.b);
+  std::vector<uint32_t> tag(n, 0);  // a vertex's degree, then its island
+  for (const std::vector<WeightedEdge>& part : parts) {
+    for (const WeightedEdge& e : part) {
+      sets.unite(e.a, e.b);
+      ++tag[e.a];
+      ++tag[e.b];
+    }
+  }
   // Number islands by their lowest vertex; vertices join in increasing order.
   std::vector<uint32_t> islandOf(n, UINT32_MAX);  // by root
   std::vector<uint32_t> local(n, 0);
-  std::vector<uint32_t> degree(n, 0);
-  for (const WeightedEdge& e : edges) {
-    ++degree[e.a];
-    ++degree[e.b];
-  }
   std::vector<Island> islands;
   for (uint32_t v = 0; v < n; ++v) {
-    if (degree[v] == 0) continue;
+    if (tag[v] == 0) continue;
     const uint32_t r = sets.find(v);
     if (islandOf[r] == UINT32_MAX) {
       islandOf[r] = static_cast<uint32_t>(islands.size());
@@ -47,12 +51,25 @@ std::vector<Island> findIslands(uint32_t n, const std::vector<WeightedEdge>& edg
     Island& island = islands[islandOf[r]];
     local[v] = static_cast<uint32_t>(island.vertices.size());
     island.vertices.push_back(v);
+    tag[v] = islandOf[r];
   }
-  for (const WeightedEdge& e : edges) {
-    Island& island = islands[islandOf[sets.find(e.a)]];
-    island.edges.push_back({local[e.a], local[e.b], e.weight});
+  // Exact sizes first, so the islands' edge arrays are allocated once.
+  std::vector<uint32_t> edgeCount(islands.size(), 0);
+  for (const std::vector<WeightedEdge>& part : parts) {
+    for (const WeightedEdge& e : part) ++edgeCount[tag[e.a]];
+  }
+  for (size_t i = 0; i < islands.size(); ++i) islands[i].edges.reserve(edgeCount[i]);
+  for (std::vector<WeightedEdge>& part : parts) {
+    for (const WeightedEdge& e : part)
+      islands[tag[e.a]].edges.push_back({local[e.a], local[e.b], e.weight});
+    std::vector<WeightedEdge>().swap(part);
   }
   return islands;
+}
+
+std::vector<Island> findIslands(uint32_t n, const std::vector<WeightedEdge>& edges) {
+  std::vector<std::vector<WeightedEdge>> parts(1, edges);
+  return findIslands(n, std::move(parts));
 }
 
 }  // namespace lsvdag::detail

@@ -32,4 +32,9 @@ struct Island {
 /// by their lowest vertex.
 std::vector<Island> findIslands(uint32_t n, const std::vector<WeightedEdge>& edges);
 
+/// The same for edges handed over in parts (their concatenation is the
+/// input); each part is freed once its edges are in the islands, so the
+/// edges never exist twice.
+std::vector<Island> findIslands(uint32_t n, std::vector<std::vector<WeightedEdge>>&& parts);
+
 }  // namespace lsvdag::detail

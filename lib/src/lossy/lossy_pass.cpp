@@ -164,65 +164,76 @@ Height3Rows height3Rows() {
 Height3Rows height3Rows() { return compareRowsPortable; }
 #endif
 
-template <class T>
-void concatenate(std::vector<std::vector<T>>& parts, std::vector<T>& out) {
-  size_t total = out.size();
-  for (const auto& part : parts) total += part.size();
-  out.reserve(total);
-  for (auto& part : parts) {
-    out.insert(out.end(), part.begin(), part.end());
-    std::vector<T>().swap(part);
-  }
+using EdgeParts = std::vector<std::vector<WeightedEdge>>;
+
+size_t edgeCount(const EdgeParts& parts) {
+  size_t n = 0;
+  for (const auto& part : parts) n += part.size();
+  return n;
 }
 
-// Similarity graph of one height: edges between candidate indices.
-std::vector<WeightedEdge> similarityEdges(const Dag& dag, int h, const std::vector<uint32_t>& cand,
-                                          const std::vector<uint64_t>& topo, uint64_t m,
-                                          int threads, uint64_t& comparisons) {
-  std::vector<WeightedEdge> edges;
-  if (cand.size() < 2) return edges;
-  const double weightScale = 1.0 / static_cast<double>(m + 1);
+// Similarity graph of the leaf candidates: one-bit flips that keep the
+// leaves' block masks equal. Edges join candidate indices.
+EdgeParts leafEdges(const Dag& dag, const std::vector<uint32_t>& cand, uint64_t m, int threads,
+                    uint64_t& comparisons) {
+  EdgeParts parts;
+  if (cand.size() < 2) return parts;
+  const double w = 1.0 - 1.0 / static_cast<double>(m + 1);
   constexpr size_t kBlock = 4096;
-  if (h == kLeafHeight) {
-    // Candidate words sorted; a pair must also keep the leaves' block masks equal.
-    std::vector<std::pair<uint64_t, uint32_t>> sorted(cand.size());
-    for (size_t i = 0; i < cand.size(); ++i)
-      sorted[i] = {dag.leaves[cand[i]], static_cast<uint32_t>(i)};
-    std::sort(sorted.begin(), sorted.end());
-    std::vector<uint64_t> words(sorted.size());
-    for (size_t i = 0; i < sorted.size(); ++i) words[i] = sorted[i].first;
-    comparisons = 64 * words.size();  // one-bit flips looked up
-    const size_t blocks = (words.size() + kBlock - 1) / kBlock;
-    std::vector<std::vector<WeightedEdge>> parts(blocks);
-    const double w = 1.0 - weightScale;
-    detail::parallelBlocks(words.size(), kBlock, threads, [&](size_t begin, size_t end) {
-      std::vector<std::pair<uint32_t, uint32_t>> pairs;
-      detail::oneBitFlipPairs(words, begin, end, pairs);
-      std::vector<WeightedEdge>& part = parts[begin / kBlock];
-      for (const auto& [i, j] : pairs) {
-        if (detail::blockMask(words[i]) != detail::blockMask(words[j])) continue;
-        uint32_t a = sorted[i].second, b = sorted[j].second;
-        if (a > b) std::swap(a, b);
-        part.push_back({a, b, w});
-      }
-    });
-    concatenate(parts, edges);
-    return edges;
-  }
-  // Group candidates by topology hash; compare every pair inside a group.
   std::vector<std::pair<uint64_t, uint32_t>> sorted(cand.size());
-  for (size_t i = 0; i < cand.size(); ++i) sorted[i] = {topo[cand[i]], static_cast<uint32_t>(i)};
+  for (size_t i = 0; i < cand.size(); ++i)
+    sorted[i] = {dag.leaves[cand[i]], static_cast<uint32_t>(i)};
   std::sort(sorted.begin(), sorted.end());
-  std::vector<uint32_t> groupEnd(sorted.size());
-  for (size_t i = sorted.size(); i-- > 0;) {
-    groupEnd[i] = (i + 1 < sorted.size() && sorted[i + 1].first == sorted[i].first)
-                      ? groupEnd[i + 1]
-                      : static_cast<uint32_t>(i + 1);
-    comparisons += groupEnd[i] - i - 1;
+  std::vector<uint64_t> words(sorted.size());
+  for (size_t i = 0; i < sorted.size(); ++i) words[i] = sorted[i].first;
+  comparisons = 64 * words.size();  // one-bit flips looked up
+  parts.resize((words.size() + kBlock - 1) / kBlock);
+  detail::parallelBlocks(words.size(), kBlock, threads, [&](size_t begin, size_t end) {
+    std::vector<std::pair<uint32_t, uint32_t>> pairs;
+    detail::oneBitFlipPairs(words, begin, end, pairs);
+    std::vector<WeightedEdge>& part = parts[begin / kBlock];
+    for (const auto& [i, j] : pairs) {
+      if (detail::blockMask(words[i]) != detail::blockMask(words[j])) continue;
+      uint32_t a = sorted[i].second, b = sorted[j].second;
+      if (a > b) std::swap(a, b);
+      part.push_back({a, b, w});
+    }
+  });
+  return parts;
+}
+
+// Candidates of one interior height sorted by topology hash, with the end
+// of each one's group of equal hashes. Only a group's members can be similar,
+// so an island never spans two groups.
+struct Groups {
+  std::vector<std::pair<uint64_t, uint32_t>> sorted;  // (hash, candidate index)
+  std::vector<uint32_t> end;                          // per position: end of its group
+};
+
+Groups topologyGroups(const std::vector<uint32_t>& cand, const std::vector<uint64_t>& topo,
+                      uint64_t& comparisons) {
+  Groups g;
+  g.sorted.resize(cand.size());
+  for (size_t i = 0; i < cand.size(); ++i) g.sorted[i] = {topo[cand[i]], static_cast<uint32_t>(i)};
+  std::sort(g.sorted.begin(), g.sorted.end());
+  g.end.resize(g.sorted.size());
+  for (size_t i = g.sorted.size(); i-- > 0;) {
+    g.end[i] = (i + 1 < g.sorted.size() && g.sorted[i + 1].first == g.sorted[i].first)
+                   ? g.end[i + 1]
+                   : static_cast<uint32_t>(i + 1);
+    comparisons += g.end[i] - i - 1;
   }
+  return g;
+}
+
+// Similarity graph of the whole groups at positions [first, last) of `g`,
+// in batch-local vertex ids: local[p - first] for position p.
+EdgeParts groupEdges(const Dag& dag, int h, const std::vector<uint32_t>& cand, const Groups& g,
+                     size_t first, size_t last, const std::vector<uint32_t>& local, uint64_t m,
+                     int threads) {
+  const double weightScale = 1.0 / static_cast<double>(m + 1);
   const size_t block = 256;
-  const size_t blocks = (sorted.size() + block - 1) / block;
-  std::vector<std::vector<WeightedEdge>> parts(blocks);
+  EdgeParts parts((last - first + block - 1) / block);
   if (h == 3) {
     // Where most comparisons happen: each candidate's eight leaf words side
     // by side (zero where a child is absent) and its exact topology, the
@@ -231,12 +242,13 @@ std::vector<WeightedEdge> similarityEdges(const Dag& dag, int h, const std::vect
     // packed words never exist for the whole height at once.
     const InteriorLevel& l = dag.level(3);
     const Height3Rows rows = height3Rows();
-    detail::parallelBlocks(sorted.size(), block, threads, [&](size_t begin, size_t end) {
+    detail::parallelBlocks(last - first, block, threads, [&](size_t b0, size_t b1) {
+      const size_t begin = first + b0, end = first + b1;
       // Rows begin..end-1 compare with rows up to the end of their groups.
-      const size_t last = groupEnd[end - 1];
-      std::vector<uint64_t> words((last - begin) * 8, 0), shapes(last - begin, 0);
-      for (size_t i = begin; i < last; ++i) {
-        const uint32_t n = cand[sorted[i].second];
+      const size_t stop = g.end[end - 1];
+      std::vector<uint64_t> words((stop - begin) * 8, 0), shapes(stop - begin, 0);
+      for (size_t i = begin; i < stop; ++i) {
+        const uint32_t n = cand[g.sorted[i].second];
         uint64_t* w = &words[(i - begin) * 8];
         uint32_t c = l.firstChild[n];
         for (int o = 0; o < 8; ++o) {
@@ -245,40 +257,50 @@ std::vector<WeightedEdge> similarityEdges(const Dag& dag, int h, const std::vect
           shapes[i - begin] |= static_cast<uint64_t>(detail::blockMask(w[o])) << (8 * o);
         }
       }
-      std::vector<WeightedEdge>& part = parts[begin / block];
+      std::vector<WeightedEdge>& part = parts[b0 / block];
       for (size_t i = begin; i < end; ++i) {
-        rows(words.data(), shapes.data(), i - begin, groupEnd[i] - begin, m,
+        rows(words.data(), shapes.data(), i - begin, g.end[i] - begin, m,
              [&](size_t j, uint64_t d) {
-               const uint32_t a = sorted[i].second, b = sorted[begin + j].second;
+               const uint32_t a = local[i - first], b = local[begin + j - first];
                const double weight = 1.0 - static_cast<double>(d) * weightScale;
                part.push_back({std::min(a, b), std::max(a, b), weight});
              });
       }
     });
   } else {
-    detail::parallelBlocks(sorted.size(), block, threads, [&](size_t begin, size_t end) {
-      std::vector<WeightedEdge>& part = parts[begin / block];
-      for (size_t i = begin; i < end; ++i) {
-        const uint32_t a = sorted[i].second;
-        for (size_t j = i + 1; j < groupEnd[i]; ++j) {
-          const uint32_t b = sorted[j].second;
+    detail::parallelBlocks(last - first, block, threads, [&](size_t b0, size_t b1) {
+      std::vector<WeightedEdge>& part = parts[b0 / block];
+      for (size_t i = first + b0; i < first + b1; ++i) {
+        const uint32_t a = g.sorted[i].second;
+        for (size_t j = i + 1; j < g.end[i]; ++j) {
+          const uint32_t b = g.sorted[j].second;
           const uint64_t d = detail::subtreeDistance(dag, h, cand[a], cand[b], m);
           if (d > m) continue;  // too far apart, or a hash collision
           const double weight = 1.0 - static_cast<double>(d) * weightScale;
-          part.push_back({std::min(a, b), std::max(a, b), weight});
+          const uint32_t la = local[i - first], lb = local[j - first];
+          part.push_back({std::min(la, lb), std::max(la, lb), weight});
         }
       }
     });
   }
-  concatenate(parts, edges);
-  return edges;
+  return parts;
 }
 
-// Clusters one height's islands and returns its merges, ordered by island.
-std::vector<Merge> clusterHeight(const Dag& dag, int h, const std::vector<uint32_t>& cand,
-                                 const std::vector<detail::Island>& islands, uint64_t m,
-                                 const LossyOptions& options, int threads, uint64_t& clusters) {
-  std::vector<std::vector<Merge>> perIsland(islands.size());
+// The merges of one island, and its lowest candidate index (islands are
+// ordered by it, whichever batch found them).
+struct IslandMerges {
+  uint32_t lowest;
+  std::vector<Merge> merges;
+};
+
+// Clusters islands whose vertices index `cand` (node ids of height h) and
+// appends their merges to `out`; `lowest[v]` is vertex v's candidate index.
+void clusterIslands(const Dag& dag, int h, const std::vector<uint32_t>& cand,
+                    const std::vector<uint32_t>& lowest, const std::vector<detail::Island>& islands,
+                    uint64_t m, const LossyOptions& options, int threads, uint64_t& clusters,
+                    std::vector<IslandMerges>& out) {
+  const size_t base = out.size();
+  out.resize(base + islands.size());
   std::vector<uint64_t> clusterCounts(islands.size(), 0);
   detail::MclOptions mcl;
   mcl.inflation = options.inflation;
@@ -301,6 +323,8 @@ std::vector<Merge> clusterHeight(const Dag& dag, int h, const std::vector<uint32
       std::vector<uint32_t> size(reps.size(), 0);
       for (uint32_t c : cluster) ++size[c];
       for (uint32_t s : size) clusterCounts[k] += s >= 2 ? 1 : 0;
+      IslandMerges& result = out[base + k];
+      result.lowest = lowest[island.vertices[0]];
       for (uint32_t v = 0; v < n; ++v) {
         const uint32_t r = reps[cluster[v]];
         if (r == v) continue;
@@ -308,19 +332,24 @@ std::vector<Merge> clusterHeight(const Dag& dag, int h, const std::vector<uint32
         const uint64_t d = detail::subtreeDistance(dag, h, member, rep);
         if (d == detail::kTopologyDiffers) continue;  // cannot happen inside an island
         if (options.strict && d > m) continue;
-        perIsland[k].push_back({h, member, rep, d});
+        result.merges.push_back({h, member, rep, d});
       }
     }
   });
-  std::vector<Merge> merges;
-  for (size_t k = 0; k < islands.size(); ++k) {
-    clusters += clusterCounts[k];
-    merges.insert(merges.end(), perIsland[k].begin(), perIsland[k].end());
-  }
-  return merges;
+  for (uint64_t c : clusterCounts) clusters += c;
 }
 
-// The merges an error budget admits: best bytes saved per voxel changed first.
+// Candidates compared and clustered at a time at one interior height (whole
+// topology groups, so a batch may hold more). Islands never span groups, so
+// the merges do not depend on it.
+size_t batchCandidates(uint64_t memoryLimit) {
+  constexpr size_t kMax = size_t{1} << 20;
+  if (memoryLimit == 0) return kMax;
+  // About 1 KiB per candidate: its edges (a dozen on real scenes, 16 bytes
+  // each), which the islands then hold, and the clustering's matrices.
+  return static_cast<size_t>(std::clamp<uint64_t>(memoryLimit / 1024, 64, kMax));
+}
+
 std::vector<Merge> selectWithinBudget(const Dag& dag, const std::vector<std::vector<uint64_t>>& erc,
                                       const std::vector<Merge>& merges, uint64_t allowed,
                                       int threads) {
@@ -383,7 +412,7 @@ Result<LossyResult> compressLossy(const Dag& dag, const LossyOptions& options) {
   }
   const int top = dag.levels - 1;  // the root is never clustered
   const auto erc = detail::effectiveRefCounts(dag);
-  const auto topo = detail::topologyHashes(dag);
+  std::vector<uint64_t> topo, topoBelow;  // topology hashes of heights h and h-1
 
   // affected[id] at the previous height: replaced, a representative, or frozen.
   std::vector<uint8_t> affected, affectedBelow;
@@ -413,27 +442,69 @@ Result<LossyResult> compressLossy(const Dag& dag, const LossyOptions& options) {
       if (!affected[n] && erc[static_cast<size_t>(h)][n] <= options.maxRefCount) cand.push_back(n);
     }
     hr.candidates = cand.size();
+    topoBelow.swap(topo);
+    topo = detail::topologyHashesAt(dag, h, topoBelow);
 
-    std::vector<WeightedEdge> edges =
-        similarityEdges(dag, h, cand, topo[static_cast<size_t>(h)], m, threads, hr.comparisons);
-    hr.edges = edges.size();
-    hr.similaritySeconds = secondsSince(t0);
-
-    const auto t1 = Clock::now();
-    const std::vector<detail::Island> islands =
-        detail::findIslands(static_cast<uint32_t>(cand.size()), edges);
-    std::vector<WeightedEdge>().swap(edges);  // the islands hold them now
-    hr.islands = islands.size();
-    for (const detail::Island& island : islands)
-      hr.largestIsland = std::max<uint64_t>(hr.largestIsland, island.vertices.size());
-    std::vector<Merge> here =
-        clusterHeight(dag, h, cand, islands, m, options, threads, hr.clusters);
-    for (const Merge& mg : here) {
-      affected[mg.member] = 1;
-      affected[mg.rep] = 1;
+    std::vector<IslandMerges> found;
+    auto clusterBatch = [&](uint32_t n, EdgeParts&& parts, const std::vector<uint32_t>& nodes,
+                            const std::vector<uint32_t>& lowest, Clock::time_point t1) {
+      hr.edges += edgeCount(parts);
+      const std::vector<detail::Island> islands = detail::findIslands(n, std::move(parts));
+      hr.islands += islands.size();
+      for (const detail::Island& island : islands)
+        hr.largestIsland = std::max<uint64_t>(hr.largestIsland, island.vertices.size());
+      clusterIslands(dag, h, nodes, lowest, islands, m, options, threads, hr.clusters, found);
+      hr.clusteringSeconds += secondsSince(t1);
+    };
+    if (h == kLeafHeight) {
+      EdgeParts parts = leafEdges(dag, cand, m, threads, hr.comparisons);
+      hr.similaritySeconds = secondsSince(t0);
+      std::vector<uint32_t> lowest(cand.size());
+      std::iota(lowest.begin(), lowest.end(), 0u);
+      clusterBatch(static_cast<uint32_t>(cand.size()), std::move(parts), cand, lowest,
+                   Clock::now());
+    } else if (cand.size() >= 2) {
+      const Groups groups = topologyGroups(cand, topo, hr.comparisons);
+      hr.similaritySeconds = secondsSince(t0);
+      const size_t batch = batchCandidates(options.memoryLimit);
+      std::vector<std::pair<uint32_t, uint32_t>> byIndex;
+      std::vector<uint32_t> local, nodes, lowest;
+      for (size_t first = 0; first < groups.sorted.size();) {
+        size_t last = groups.end[first];
+        while (last < groups.sorted.size() && last - first < batch) last = groups.end[last];
+        // Batch-local ids follow candidate order, as the islands' do.
+        byIndex.resize(last - first);
+        for (size_t p = first; p < last; ++p)
+          byIndex[p - first] = {groups.sorted[p].second, static_cast<uint32_t>(p - first)};
+        std::sort(byIndex.begin(), byIndex.end());
+        local.resize(byIndex.size());
+        nodes.resize(byIndex.size());
+        lowest.resize(byIndex.size());
+        for (size_t r = 0; r < byIndex.size(); ++r) {
+          local[byIndex[r].second] = static_cast<uint32_t>(r);
+          nodes[r] = cand[byIndex[r].first];
+          lowest[r] = byIndex[r].first;
+        }
+        const auto s0 = Clock::now();
+        EdgeParts parts = groupEdges(dag, h, cand, groups, first, last, local, m, threads);
+        hr.similaritySeconds += secondsSince(s0);
+        clusterBatch(static_cast<uint32_t>(byIndex.size()), std::move(parts), nodes, lowest,
+                     Clock::now());
+        first = last;
+        if (options.progress && !options.progress({"lossy", static_cast<uint64_t>(h - 2),
+                                                   static_cast<uint64_t>(top - 1)}))
+          return cancelled("the lossy pass was cancelled");
+      }
     }
-    merges.insert(merges.end(), here.begin(), here.end());
-    hr.clusteringSeconds = secondsSince(t1);
+    std::sort(found.begin(), found.end(),
+              [](const IslandMerges& x, const IslandMerges& y) { return x.lowest < y.lowest; });
+    for (IslandMerges& f : found) {
+      for (const Merge& mg : f.merges) {
+        affected[mg.member] = 1;
+        affected[mg.rep] = 1;
+        merges.push_back(mg);
+      }
+    }
     report.heights.push_back(hr);
     affectedBelow.swap(affected);
 

@@ -26,6 +26,9 @@ uint64_t leafTopologyHash(uint64_t leaf);
 /// T of one interior node from its child mask and its children's T, in octant order.
 uint64_t interiorTopologyHash(uint8_t mask, const uint64_t* childHashes, int count);
 
+/// T of every node of height h (2..levels), from T of height h-1 (ignored for h = 2).
+std::vector<uint64_t> topologyHashesAt(const Dag& dag, int h, const std::vector<uint64_t>& below);
+
 /// T for every node: hashes[h][id] for heights 2..levels (0 and 1 empty).
 std::vector<std::vector<uint64_t>> topologyHashes(const Dag& dag);
 
