@@ -2,10 +2,14 @@
 
 #include <signal.h>
 #include <unistd.h>
+#if defined(__GLIBC__)
+#include <malloc.h>
+#endif
 
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
 #include <fstream>
 #include <iostream>
 
@@ -77,10 +81,92 @@ int fail(const std::string& program, const Status& status) {
   return kExitFailure;
 }
 
+namespace {
+
+std::string formatRate(double perSecond) {
+  static const char* const kSuffix[] = {"", " K", " M", " G"};
+  int i = 0;
+  while (i < 3 && perSecond >= 1000.0) {
+    perSecond /= 1000.0;
+    ++i;
+  }
+  char buf[48];
+  std::snprintf(buf, sizeof buf, "%.1f%s", perSecond, kSuffix[i]);
+  return buf;
+}
+
+}  // namespace
+
+std::string formatDuration(double seconds) {
+  const long long s = seconds > 0 ? std::llround(seconds) : 0;
+  char buf[48];
+  if (s < 60) {
+    std::snprintf(buf, sizeof buf, "%llds", s);
+  } else if (s < 3600) {
+    std::snprintf(buf, sizeof buf, "%lldm%02llds", s / 60, s % 60);
+  } else {
+    std::snprintf(buf, sizeof buf, "%lldh%02lldm", s / 3600, (s / 60) % 60);
+  }
+  return buf;
+}
+
+std::string formatProgress(const Progress& p, double phaseSeconds, double totalSeconds) {
+  const char* phase = p.phase ? p.phase : "";
+  const auto done = static_cast<unsigned long long>(p.done);
+  const auto total = static_cast<unsigned long long>(p.total);
+  char buf[96];
+  std::string line;
+  if (p.total > 0) {
+    double f = static_cast<double>(p.done) / static_cast<double>(p.total);
+    if (f > 1.0) f = 1.0;
+    const int width = 30;
+    const int filled = static_cast<int>(f * width);
+    std::string bar(static_cast<size_t>(filled), '#');
+    bar.resize(width, '.');
+    std::snprintf(buf, sizeof buf, "%-10s [%s] %5.1f%% ", phase, bar.c_str(), 100.0 * f);
+    line += buf;
+    if (std::strcmp(phase, "voxelize") == 0) line += "chunk ";
+    std::snprintf(buf, sizeof buf, "%llu/%llu", done, total);
+    line += buf;
+  } else {
+    std::snprintf(buf, sizeof buf, "%-10s %llu", phase, done);
+    line += buf;
+  }
+  if (p.voxels > 0 && phaseSeconds > 0) {
+    line += "  " + formatRate(static_cast<double>(p.voxels) / phaseSeconds) + " voxels/s";
+  }
+  if (p.total > 0 && p.done > 0 && p.done < p.total && phaseSeconds >= 1.0) {
+    const double eta =
+        phaseSeconds * static_cast<double>(p.total - p.done) / static_cast<double>(p.done);
+    line += "  ETA " + formatDuration(eta);
+  }
+  std::snprintf(buf, sizeof buf, "  %.1fs", totalSeconds);
+  line += buf;
+  return line;
+}
+
+void releaseFreeMemory() {
+#if defined(__GLIBC__)
+  malloc_trim(0);
+#endif
+}
+
+uint64_t residentBytes() {
+  std::FILE* f = std::fopen("/proc/self/statm", "r");
+  if (f == nullptr) return 0;
+  unsigned long long size = 0, resident = 0;
+  const int n = std::fscanf(f, "%llu %llu", &size, &resident);
+  std::fclose(f);
+  if (n != 2) return 0;
+  const long page = sysconf(_SC_PAGESIZE);
+  return page > 0 ? resident * static_cast<uint64_t>(page) : 0;
+}
+
 ProgressBar::ProgressBar(bool enabled)
     : enabled_(enabled && isatty(STDERR_FILENO)),
       start_(std::chrono::steady_clock::now()),
-      last_() {
+      last_(),
+      phaseStart_(start_) {
   installInterruptHandlers();
 }
 
@@ -96,24 +182,22 @@ ProgressCallback ProgressBar::callback() {
 void ProgressBar::update(const Progress& p) {
   if (!enabled_) return;
   const auto now = std::chrono::steady_clock::now();
-  if (drawn_ && p.done != p.total && now - last_ < std::chrono::milliseconds(100)) return;
-  last_ = now;
-  const double elapsed = std::chrono::duration<double>(now - start_).count();
-  char line[160];
-  if (p.total > 0) {
-    const double f = static_cast<double>(p.done) / static_cast<double>(p.total);
-    const int width = 30;
-    const int filled = static_cast<int>(f * width);
-    std::string bar(static_cast<size_t>(filled), '#');
-    bar.resize(width, '.');
-    std::snprintf(line, sizeof line, "\r%-10s [%s] %5.1f%% %llu/%llu  %.1fs", p.phase, bar.c_str(),
-                  100.0 * f, static_cast<unsigned long long>(p.done),
-                  static_cast<unsigned long long>(p.total), elapsed);
-  } else {
-    std::snprintf(line, sizeof line, "\r%-10s %llu  %.1fs", p.phase,
-                  static_cast<unsigned long long>(p.done), elapsed);
+  const char* phase = p.phase ? p.phase : "";
+  const bool newPhase = std::strcmp(phase, phase_.c_str()) != 0;
+  if (newPhase) {
+    phase_ = phase;
+    phaseStart_ = now;
   }
-  std::fputs(line, stderr);
+  if (drawn_ && !newPhase && p.done != p.total && now - last_ < std::chrono::milliseconds(100)) {
+    return;
+  }
+  last_ = now;
+  const double phaseSeconds = std::chrono::duration<double>(now - phaseStart_).count();
+  const double totalSeconds = std::chrono::duration<double>(now - start_).count();
+  std::string line = formatProgress(p, phaseSeconds, totalSeconds);
+  if (line.size() > 158) line.resize(158);  // keep it to one terminal line's worth
+  std::fputs("\r", stderr);
+  std::fputs(line.c_str(), stderr);
   std::fputs("\x1b[K", stderr);
   std::fflush(stderr);
   drawn_ = true;

@@ -29,6 +29,13 @@ constexpr int kExitInterrupted = 130;  // 128 + SIGINT, as shells report it
 void installInterruptHandlers();
 bool interrupted();
 
+/// Hands memory that was freed back to the system (glibc keeps freed heap
+/// pages otherwise), so that a phase after a large temporary one starts low.
+void releaseFreeMemory();
+
+/// The process's resident memory now, in bytes (0 if unknown).
+uint64_t residentBytes();
+
 /// "lsvdag-convert 0.1.0 (liblsvdag 0.1.0, .lsvdag format 1.0)"
 std::string versionLine(const std::string& program);
 
@@ -39,6 +46,23 @@ int parseCommandLine(CLI::App& app, int argc, char** argv);
 /// Prints "program: message" on stderr and returns kExitFailure (or
 /// "program: interrupted" and kExitInterrupted after a signal).
 int fail(const std::string& program, const Status& status);
+
+/// The text of one progress-bar line, without the leading "\r" and the
+/// clear-to-end-of-line escape. `phaseSeconds` is the time spent in the
+/// current phase, `totalSeconds` the time since the bar was created.
+/// With p.total > 0 (one line, split here):
+///   "voxelize   [#########.....................]  31.2% chunk 1234/3956"
+///   "  12.3 M voxels/s  ETA 1m05s  41.0s"
+/// "chunk" only for the "voxelize" phase; the voxel rate (voxels / phaseSeconds,
+/// K/M/G suffix) only when p.voxels > 0 and phaseSeconds > 0; the ETA
+/// (phaseSeconds * (total - done) / done) only when 0 < done < total and
+/// phaseSeconds >= 1; last the total elapsed time.
+/// With p.total == 0: "write      12  3.4s" (the voxel rate before the
+/// elapsed time when p.voxels > 0).
+std::string formatProgress(const Progress& p, double phaseSeconds, double totalSeconds);
+
+/// "45s", "1m05s", "1h02m".
+std::string formatDuration(double seconds);
 
 /// A one-line progress bar on stderr, drawn only when stderr is a terminal
 /// and not disabled; silent when piped.
@@ -56,6 +80,8 @@ class ProgressBar {
   bool enabled_;
   bool drawn_ = false;
   std::chrono::steady_clock::time_point start_, last_;
+  std::chrono::steady_clock::time_point phaseStart_;  // start of the current phase
+  std::string phase_;                                 // name of the current phase
 };
 
 /// Minimal JSON output with correct string escaping.

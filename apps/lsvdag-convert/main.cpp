@@ -11,6 +11,8 @@
 #include <string>
 #include <thread>
 
+#include <unistd.h>
+
 #include "CLI/CLI.hpp"
 #include "app_support.h"
 #include "lsvdag/build.h"
@@ -197,6 +199,22 @@ struct Loaded {
   BuildStats buildStats;
 };
 
+// Half of the physical memory (0, no limit, if unknown).
+uint64_t defaultMemoryLimit() {
+  const long pages = sysconf(_SC_PHYS_PAGES), page = sysconf(_SC_PAGESIZE);
+  if (pages <= 0 || page <= 0) return 0;
+  return static_cast<uint64_t>(pages) * static_cast<uint64_t>(page) / 2;
+}
+
+// What is left of the process's memory limit once the input is in memory.
+uint64_t remainingBudget(uint64_t limit) {
+  app::releaseFreeMemory();
+  const uint64_t used = app::residentBytes();
+  // Below an eighth of the limit left, the limit was too small for the input
+  // alone; the builder then still works within that eighth.
+  return used + limit / 8 < limit ? limit - used : limit / 8;
+}
+
 Result<Loaded> load(const Options& o, Kind kind, app::ProgressBar& bar) {
   Loaded out;
   BuildOptions build;
@@ -216,6 +234,7 @@ Result<Loaded> load(const Options& o, Kind kind, app::ProgressBar& bar) {
     case Kind::kMesh: {
       LSVDAG_ASSIGN_OR_RETURN(TriangleMesh mesh, io::readMesh(o.input));
       const auto read = Clock::now();
+      build.memoryLimit = remainingBudget(o.memoryLimitBytes);
       MeshFit fit;
       std::string options =
           "levels=" + std::to_string(o.levels) + " voxelization=conservative-surface";
@@ -254,6 +273,7 @@ Result<Loaded> load(const Options& o, Kind kind, app::ProgressBar& bar) {
       if (o.vdbVoxels == "interior") vo.voxels = io::VdbVoxels::kInterior;
       LSVDAG_ASSIGN_OR_RETURN(io::VdbImport vdb, io::openVdb(o.input, vo));
       const auto read = Clock::now();
+      build.memoryLimit = remainingBudget(o.memoryLimitBytes);
       auto dag = buildDag(*vdb.source, build);
       if (!dag) return withPath(o.input, dag.status());
       out.dag = std::move(dag).value();
@@ -364,8 +384,9 @@ int main(int argc, char** argv) {
   app.add_flag("--zstd", o.zstd,
                ".lsvdag output: compress the node section with zstd (not memory-mappable)");
   app.add_option("--memory-limit", o.memoryLimit,
-                 "Meshes and .vdb input: memory for the level tables, e.g. 4G, 512M, 100K or "
-                 "bytes; past it they spill to zstd files in --tmpdir. Output is identical");
+                 "Memory for the whole run, e.g. 4G, 512M, 100K or bytes (default: half of the "
+                 "physical memory). Level tables past their share spill to zstd files in "
+                 "--tmpdir; the lossy pass works in batches that fit. Output is identical");
   app.add_option("--tmpdir", o.tmpDir,
                  "Directory for spill files (default: $TMPDIR or /tmp); they are removed at exit");
   app.add_option("--stats-json", o.statsPath,
@@ -438,6 +459,7 @@ int main(int argc, char** argv) {
     return usage(program, "--memory-limit '" + o.memoryLimit +
                               "' is not a size > 0 such as 4G, 512M, 100K or a number of bytes");
   }
+  if (!app.count("--memory-limit")) o.memoryLimitBytes = defaultMemoryLimit();
   o.lossyOptions.threads = o.threads;
 
   const auto t0 = Clock::now();
@@ -463,6 +485,7 @@ int main(int argc, char** argv) {
   if (o.lossy) {
     const auto l0 = Clock::now();
     o.lossyOptions.progress = bar.callback();
+    o.lossyOptions.memoryLimit = remainingBudget(o.memoryLimitBytes) / 4;
     Result<LossyResult> lossy = compressLossy(dag, o.lossyOptions);
     bar.finish();
     if (!lossy) return app::fail(program, lossy.status());

@@ -35,3 +35,9 @@ target_compile_definitions(lsvdag_interrupt_cli_tests PRIVATE
                            LSVDAG_SAMPLE_MESH="${PROJECT_SOURCE_DIR}/tests/data/sample-knot.drc")
 add_dependencies(lsvdag_interrupt_cli_tests lsvdag-convert)
 gtest_discover_tests(lsvdag_interrupt_cli_tests TEST_PREFIX "apps." DISCOVERY_TIMEOUT 60)
+
+# Unit tests of the progress-bar text; no app is run.
+add_executable(lsvdag_progress_format_tests progress_format_test.cpp)
+target_link_libraries(lsvdag_progress_format_tests PRIVATE lsvdag_app_support GTest::gtest_main
+                      $<BUILD_INTERFACE:lsvdag_warnings>)
+gtest_discover_tests(lsvdag_progress_format_tests TEST_PREFIX "apps." DISCOVERY_TIMEOUT 60)

@@ -59,11 +59,12 @@ struct BuildOptions {
   /// Worker threads; 0 uses the hardware concurrency. Output is identical for any value.
   int threads = 0;
   ProgressCallback progress;
-  /// Memory limit in bytes for the level tables; 0: no limit, all in RAM.
-  /// A quarter of it bounds the run of level tables held in RAM before it is
-  /// written to disk, and (again) the sort buffers of the merge at the end;
-  /// the rest is left to the chunk workers and the result, which are not
-  /// bounded by it yet. Output is identical for any value.
+  /// Memory in bytes for the build (0: no limit, all in RAM). An eighth of
+  /// it bounds the run of level tables held in RAM before the run is written
+  /// to disk, a sixteenth each of the two sorts of the merge at the end; the
+  /// rest is left to the chunk workers (about 16 MiB each at the default
+  /// chunk size) and to the result, the scene's Dag. Output is identical for
+  /// any value.
   uint64_t memoryLimit = 0;
   /// Directory for spill files; empty: $TMPDIR, or /tmp. Spill files are
   /// named lsvdag-spill-XXXXXX and removed whether the build succeeds or not.

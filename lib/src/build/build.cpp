@@ -9,6 +9,7 @@
 
 #include "build/chunk_builder.h"
 #include "build/level_tables.h"
+#include "core/bits.h"
 
 namespace lsvdag {
 namespace {
@@ -20,7 +21,14 @@ struct ChunkResult {
   bool ready = false;
   Status status;
   Dag dag;
+  uint64_t voxels = 0;
 };
+
+uint64_t brickVoxels(const std::vector<LeafEntry>& bricks) {
+  uint64_t n = 0;
+  for (const LeafEntry& b : bricks) n += static_cast<uint64_t>(detail::popcount64(b.bits));
+  return n;
+}
 
 Status checkBricks(const std::vector<LeafEntry>& bricks, uint64_t limit, uint64_t chunk) {
   for (size_t i = 0; i < bricks.size(); ++i) {
@@ -63,7 +71,11 @@ Result<Dag> buildDag(VoxelSource& source, const BuildOptions& options) {
   std::unique_ptr<detail::LevelTables> tables;
   if (options.memoryLimit > 0) {
     detail::SpillOptions spill;
-    spill.budgetBytes = std::max<uint64_t>(options.memoryLimit / 4, 1);
+    // An eighth for the run of level tables in RAM, and a sixteenth for each
+    // of the merge's two sorts; the rest is for the chunk workers and the
+    // result, which grows to the size of the scene's Dag.
+    spill.budgetBytes = std::max<uint64_t>(options.memoryLimit / 8, 1);
+    spill.sortBytes = std::max<uint64_t>(options.memoryLimit / 16, 1);
     spill.tmpDir = options.tmpDir;
     LSVDAG_ASSIGN_OR_RETURN(tables, detail::makeSpillingLevelTables(L, C, std::move(spill)));
   } else {
@@ -72,8 +84,9 @@ Result<Dag> buildDag(VoxelSource& source, const BuildOptions& options) {
   std::vector<uint64_t> nonEmptyChunks;
   nonEmptyChunks.reserve(chunks.size());
   const uint64_t total = chunks.size();
+  uint64_t voxels = 0;
   auto report = [&](uint64_t done) -> Status {
-    if (options.progress && !options.progress(Progress{"voxelize", done, total})) {
+    if (options.progress && !options.progress(Progress{"voxelize", done, total, voxels})) {
       return cancelled("cancelled during voxelization");
     }
     return Status::ok();
@@ -87,6 +100,7 @@ Result<Dag> buildDag(VoxelSource& source, const BuildOptions& options) {
       LSVDAG_RETURN_IF_ERROR(worker->leaves(chunks[i], bricks));
       LSVDAG_RETURN_IF_ERROR(checkBricks(bricks, brickLimit, chunks[i]));
       if (!bricks.empty()) {
+        voxels += brickVoxels(bricks);
         LSVDAG_RETURN_IF_ERROR(tables->addChunk(builder.build(bricks)));
         nonEmptyChunks.push_back(chunks[i]);
       }
@@ -117,7 +131,10 @@ Result<Dag> buildDag(VoxelSource& source, const BuildOptions& options) {
         ChunkResult r;
         r.status = worker->leaves(chunks[i], bricks);
         if (r.status.isOk()) r.status = checkBricks(bricks, brickLimit, chunks[i]);
-        if (r.status.isOk() && !bricks.empty()) r.dag = builder.build(bricks);
+        if (r.status.isOk() && !bricks.empty()) {
+          r.voxels = brickVoxels(bricks);
+          r.dag = builder.build(bricks);
+        }
         r.ready = true;
         {
           std::lock_guard<std::mutex> lock(mu);
@@ -140,6 +157,7 @@ Result<Dag> buildDag(VoxelSource& source, const BuildOptions& options) {
       if (!r.status.isOk()) {
         failure = r.status;
       } else if (!r.dag.empty()) {
+        voxels += r.voxels;
         failure = tables->addChunk(r.dag);
         nonEmptyChunks.push_back(chunks[i]);
       }

@@ -120,8 +120,8 @@ struct OwnerLess {
   }
 };
 
-// Hash set slots are 16 bytes at a load between 3/8 and 3/4.
-constexpr uint64_t kHashBytesPerNode = 32;
+// Hash set slots are 8 bytes at a load between 3/8 and 3/4.
+constexpr uint64_t kHashBytesPerNode = 16;
 
 class SpillingLevelTables final : public LevelTables {
  public:
@@ -300,10 +300,10 @@ class SpillingLevelTables final : public LevelTables {
     // First occurrences, one bit per (run, local), and for each occurrence its first.
     std::vector<std::vector<uint64_t>> firsts(runs);
     for (size_t r = 0; r < runs; ++r) firsts[r].assign((runs_[r].nodes[hi] + 63u) / 64u, 0);
-    ExternalSorter<OwnerRec, OwnerLess> owners(dir_, options_.budgetBytes, options_.mergeFanIn,
+    ExternalSorter<OwnerRec, OwnerLess> owners(dir_, options_.sortBytes, options_.mergeFanIn,
                                                &counters_);
     {
-      ExternalSorter<Rec, Less> byKey(dir_, options_.budgetBytes, options_.mergeFanIn, &counters_);
+      ExternalSorter<Rec, Less> byKey(dir_, options_.sortBytes, options_.mergeFanIn, &counters_);
       for (size_t r = 0; r < runs; ++r) {
         LSVDAG_RETURN_IF_ERROR(loadBelow(r));
         LSVDAG_RETURN_IF_ERROR(

@@ -33,9 +33,11 @@ class LevelTables {
 std::unique_ptr<LevelTables> makeInMemoryLevelTables(int levels, int chunkLevels);
 
 struct SpillOptions {
-  /// Memory for the run in RAM (its node arrays and hash sets), and again
-  /// for the sort buffers of finish(). Past it, the run is written to disk.
+  /// Memory for the run in RAM (its node arrays and hash sets). Past it,
+  /// the run is written to disk.
   uint64_t budgetBytes = 64ULL << 20;
+  /// Memory for each of the two sorts of finish() (both live at once).
+  uint64_t sortBytes = 32ULL << 20;
   std::string tmpDir;      // empty: $TMPDIR or /tmp
   size_t mergeFanIn = 16;  // files merged at once by the external sorts
 };
