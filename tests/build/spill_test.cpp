@@ -490,6 +490,37 @@ TEST(SpillingConvert, OutputIsByteIdenticalWithATinyMemoryLimit) {
   EXPECT_EQ(jsonNumber(testing::readBytes(stats), "spill_runs"), 0u);
 }
 
+TEST(SpillingConvert, LossyAndVdbOutputsAreByteIdenticalWithATinyMemoryLimit) {
+  TempDir dir, spill;
+  // Lossy: the build spills and the lossy pass works in its smallest batches.
+  const std::string plain = dir.file("plain.lsvdag"), tiny = dir.file("tiny.lsvdag");
+  testing::AppRun r = testing::runApp(kConvert, {kSample, plain, "--levels", "8", "--lossy", "-q"});
+  ASSERT_EQ(r.exitCode, 0) << r.err;
+  const std::string stats = dir.file("stats.json");
+  r = testing::runApp(kConvert, {kSample, tiny, "--levels", "8", "--lossy", "--memory-limit", "1K",
+                                 "--tmpdir", spill.path(), "--stats-json", stats, "-q"});
+  ASSERT_EQ(r.exitCode, 0) << r.err;
+  EXPECT_GT(jsonNumber(testing::readBytes(stats), "spill_bytes"), 0u);
+  EXPECT_GT(jsonNumber(testing::readBytes(stats), "merges"), 0u);
+  EXPECT_EQ(testing::readBytes(tiny), testing::readBytes(plain));
+  EXPECT_TRUE(testing::listDir(spill.path()).empty());
+
+  // OpenVDB input: the scene exported as a grid, imported with and without a limit.
+  const std::string vdb = dir.file("scene.vdb");
+  r = testing::runApp(kConvert, {plain, vdb, "-q"});
+  ASSERT_EQ(r.exitCode, 0) << r.err;
+  const std::string fromVdb = dir.file("from-vdb.lsvdag"),
+                    fromVdbTiny = dir.file("tiny-vdb.lsvdag");
+  r = testing::runApp(kConvert, {vdb, fromVdb, "-q"});
+  ASSERT_EQ(r.exitCode, 0) << r.err;
+  r = testing::runApp(kConvert, {vdb, fromVdbTiny, "--memory-limit", "1K", "--tmpdir", spill.path(),
+                                 "--stats-json", stats, "-q"});
+  ASSERT_EQ(r.exitCode, 0) << r.err;
+  EXPECT_GT(jsonNumber(testing::readBytes(stats), "spill_bytes"), 0u);
+  EXPECT_EQ(testing::readBytes(fromVdbTiny), testing::readBytes(fromVdb));
+  EXPECT_TRUE(testing::listDir(spill.path()).empty());
+}
+
 TEST(SpillingConvert, ABadMemoryLimitIsAUsageError) {
   TempDir dir;
   const std::string out = dir.file("o.lsvdag");
