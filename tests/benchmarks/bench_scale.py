@@ -10,10 +10,10 @@ and the file deleted right after its run (to save disk); the stats JSON is kept
 in memory. Prints a Markdown table: voxels and nodes of the output, output file
 size, bytes spilled to --tmpdir (zstd-compressed level tables, when the level
 tables pass --memory-limit), wall time, peak RSS, and whether the peak RSS
-stayed within the limit. The limit is for the level tables only: the process
-also holds the mesh and, for --lossy, the lossy pass's tables, so "no" there
-is not by itself a bug. For lossy rows the exact error is the fraction of the
-input's voxels that the lossy pass changed (the stats JSON's lossy.error,
+stayed within the limit. The limit is for the whole process (docs/user-guide.md,
+--memory-limit), but a target rather than a hard cap: the scene's Dag, and for
+--lossy both Dags of the pass, must fit in it. For lossy rows the exact error
+is the fraction of the input's voxels that the lossy pass changed (the stats JSON's lossy.error,
 i.e. lossy.voxels_changed / lossy.voxels_input). MB are MiB (2^20 bytes), as
 --memory-limit counts them.
 
