@@ -145,6 +145,12 @@ std::string formatProgress(const Progress& p, double phaseSeconds, double totalS
   return line;
 }
 
+void returnLargeFreesPromptly() {
+#if defined(__GLIBC__)
+  mallopt(M_MMAP_THRESHOLD, 256 * 1024);
+#endif
+}
+
 void releaseFreeMemory() {
 #if defined(__GLIBC__)
   malloc_trim(0);

@@ -29,6 +29,11 @@ constexpr int kExitInterrupted = 130;  // 128 + SIGINT, as shells report it
 void installInterruptHandlers();
 bool interrupted();
 
+/// Makes large allocations (256 KiB and up) come straight from the system,
+/// so that freeing them returns the memory at once, instead of glibc's
+/// default of raising that threshold up to 32 MiB as the program runs.
+void returnLargeFreesPromptly();
+
 /// Hands memory that was freed back to the system (glibc keeps freed heap
 /// pages otherwise), so that a phase after a large temporary one starts low.
 void releaseFreeMemory();

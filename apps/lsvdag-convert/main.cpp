@@ -462,6 +462,7 @@ int main(int argc, char** argv) {
   if (!app.count("--memory-limit")) o.memoryLimitBytes = defaultMemoryLimit();
   o.lossyOptions.threads = o.threads;
 
+  app::returnLargeFreesPromptly();
   const auto t0 = Clock::now();
   app::ProgressBar bar(!o.quiet);
   Result<Loaded> loaded = load(o, in, bar);

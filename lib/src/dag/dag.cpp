@@ -233,6 +233,11 @@ Dag reduceRewired(const Dag& dag, const std::vector<std::vector<uint32_t>>& rewi
     std::vector<uint32_t> newId(belowCount, UINT32_MAX);
     std::vector<uint32_t> nextOrder;
     uint32_t kids[8];
+    uint64_t childCount = 0;
+    for (uint32_t old : order) childCount += in.firstChild[old + 1] - in.firstChild[old];
+    dst.masks.reserve(order.size());
+    dst.firstChild.reserve(order.size() + 1);
+    dst.children.reserve(childCount);
     for (uint32_t old : order) {
       const uint8_t mask = in.masks[old];
       const int k = popcount8(mask);
@@ -247,6 +252,7 @@ Dag reduceRewired(const Dag& dag, const std::vector<std::vector<uint32_t>>& rewi
       dst.append(mask, kids);
     }
     order.swap(nextOrder);
+    merged[h - 3] = InteriorLevel{};  // done with: the result and the input are the peak
   }
   out.leaves.reserve(order.size());
   for (uint32_t old : order) out.leaves.push_back(leaves[old]);

@@ -286,11 +286,14 @@ EdgeParts groupEdges(const Dag& dag, int h, const std::vector<uint32_t>& cand, c
   return parts;
 }
 
-// The merges of one island, and its lowest candidate index (islands are
-// ordered by it, whichever batch found them).
-struct IslandMerges {
+// A merge and the lowest candidate index of its island: a height's merges
+// are ordered by island (their lowest index), whichever batch found them,
+// then as the island's clustering gave them.
+struct FoundMerge {
   uint32_t lowest;
-  std::vector<Merge> merges;
+  uint32_t member;
+  uint32_t rep;
+  uint64_t distance;
 };
 
 // Clusters islands whose vertices index `cand` (node ids of height h) and
@@ -298,9 +301,8 @@ struct IslandMerges {
 void clusterIslands(const Dag& dag, int h, const std::vector<uint32_t>& cand,
                     const std::vector<uint32_t>& lowest, const std::vector<detail::Island>& islands,
                     uint64_t m, const LossyOptions& options, int threads, uint64_t& clusters,
-                    std::vector<IslandMerges>& out) {
-  const size_t base = out.size();
-  out.resize(base + islands.size());
+                    std::vector<FoundMerge>& out) {
+  std::vector<std::vector<Merge>> perIsland(islands.size());
   std::vector<uint64_t> clusterCounts(islands.size(), 0);
   detail::MclOptions mcl;
   mcl.inflation = options.inflation;
@@ -323,8 +325,7 @@ void clusterIslands(const Dag& dag, int h, const std::vector<uint32_t>& cand,
       std::vector<uint32_t> size(reps.size(), 0);
       for (uint32_t c : cluster) ++size[c];
       for (uint32_t s : size) clusterCounts[k] += s >= 2 ? 1 : 0;
-      IslandMerges& result = out[base + k];
-      result.lowest = lowest[island.vertices[0]];
+      std::vector<Merge>& result = perIsland[k];
       for (uint32_t v = 0; v < n; ++v) {
         const uint32_t r = reps[cluster[v]];
         if (r == v) continue;
@@ -332,11 +333,15 @@ void clusterIslands(const Dag& dag, int h, const std::vector<uint32_t>& cand,
         const uint64_t d = detail::subtreeDistance(dag, h, member, rep);
         if (d == detail::kTopologyDiffers) continue;  // cannot happen inside an island
         if (options.strict && d > m) continue;
-        result.merges.push_back({h, member, rep, d});
+        result.push_back({h, member, rep, d});
       }
     }
   });
   for (uint64_t c : clusterCounts) clusters += c;
+  for (size_t k = 0; k < islands.size(); ++k) {
+    const uint32_t first = lowest[islands[k].vertices[0]];
+    for (const Merge& mg : perIsland[k]) out.push_back({first, mg.member, mg.rep, mg.distance});
+  }
 }
 
 // Candidates compared and clustered at a time at one interior height (whole
@@ -416,7 +421,20 @@ Result<LossyResult> compressLossy(const Dag& dag, const LossyOptions& options) {
 
   // affected[id] at the previous height: replaced, a representative, or frozen.
   std::vector<uint8_t> affected, affectedBelow;
-  std::vector<Merge> merges;
+  std::vector<Merge> merges;  // with a budget: every merge found, to choose from
+  // Rewire maps: every reference to a member will point at its representative.
+  std::vector<std::vector<uint32_t>> rewire(static_cast<size_t>(dag.levels));
+  auto apply = [&](LossyHeightReport& hr, const Merge& mg) {
+    std::vector<uint32_t>& map = rewire[static_cast<size_t>(mg.height)];
+    if (map.empty()) {
+      map.resize(dag.nodeCount(mg.height));
+      std::iota(map.begin(), map.end(), 0u);
+    }
+    map[mg.member] = mg.rep;
+    ++hr.replaced;
+    hr.voxelsChanged += erc[static_cast<size_t>(mg.height)][mg.member] * mg.distance;
+    ++report.merges;
+  };
   for (int h = kLeafHeight; h <= top; ++h) {
     LossyHeightReport hr;
     hr.height = h;
@@ -445,7 +463,7 @@ Result<LossyResult> compressLossy(const Dag& dag, const LossyOptions& options) {
     topoBelow.swap(topo);
     topo = detail::topologyHashesAt(dag, h, topoBelow);
 
-    std::vector<IslandMerges> found;
+    std::vector<FoundMerge> found;
     auto clusterBatch = [&](uint32_t n, EdgeParts&& parts, const std::vector<uint32_t>& nodes,
                             const std::vector<uint32_t>& lowest, Clock::time_point t1) {
       hr.edges += edgeCount(parts);
@@ -496,13 +514,16 @@ Result<LossyResult> compressLossy(const Dag& dag, const LossyOptions& options) {
           return cancelled("the lossy pass was cancelled");
       }
     }
-    std::sort(found.begin(), found.end(),
-              [](const IslandMerges& x, const IslandMerges& y) { return x.lowest < y.lowest; });
-    for (IslandMerges& f : found) {
-      for (const Merge& mg : f.merges) {
-        affected[mg.member] = 1;
-        affected[mg.rep] = 1;
-        merges.push_back(mg);
+    std::stable_sort(found.begin(), found.end(),
+                     [](const FoundMerge& x, const FoundMerge& y) { return x.lowest < y.lowest; });
+    for (const FoundMerge& f : found) {
+      affected[f.member] = 1;
+      affected[f.rep] = 1;
+      // Without a budget every merge is applied: no need to keep them.
+      if (options.maxError < 0) {
+        apply(hr, {h, f.member, f.rep, f.distance});
+      } else {
+        merges.push_back({h, f.member, f.rep, f.distance});
       }
     }
     report.heights.push_back(hr);
@@ -517,23 +538,10 @@ Result<LossyResult> compressLossy(const Dag& dag, const LossyOptions& options) {
   if (options.maxError >= 0) {
     merges = selectWithinBudget(dag, erc, merges, allowedVoxels(options.maxError, report.voxels),
                                 threads);
+    for (const Merge& mg : merges)
+      apply(report.heights[static_cast<size_t>(mg.height - kLeafHeight)], mg);
+    std::vector<Merge>().swap(merges);
   }
-  // Rewire: every reference to a member now points at its representative.
-  std::vector<std::vector<uint32_t>> rewire(static_cast<size_t>(dag.levels));
-  for (const Merge& mg : merges) {
-    std::vector<uint32_t>& map = rewire[static_cast<size_t>(mg.height)];
-    if (map.empty()) {
-      map.resize(dag.nodeCount(mg.height));
-      std::iota(map.begin(), map.end(), 0u);
-    }
-    map[mg.member] = mg.rep;
-  }
-  for (const Merge& mg : merges) {
-    LossyHeightReport& hr = report.heights[static_cast<size_t>(mg.height - kLeafHeight)];
-    ++hr.replaced;
-    hr.voxelsChanged += erc[static_cast<size_t>(mg.height)][mg.member] * mg.distance;
-  }
-  report.merges = merges.size();
   result.dag = detail::reduceRewired(dag, rewire);
   rewire.clear();
   report.rewiringSeconds = secondsSince(t2);
