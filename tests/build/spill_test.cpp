@@ -388,6 +388,37 @@ TEST(SpillingBuild, SpillFilesAreRemovedAfterCancellation) {
   }
 }
 
+TEST(SpillingBuild, TheFinalMergeReportsProgressAndCanBeCancelled) {
+  TempDir dir;
+  std::vector<uint64_t> merged;
+  BuildOptions options;
+  options.chunkLevels = 5;
+  options.memoryLimit = 1;
+  options.tmpDir = dir.path();
+  options.progress = [&](const Progress& p) {
+    if (std::string(p.phase) == "merge") {
+      EXPECT_EQ(p.total, 4u);  // heights 2..5
+      merged.push_back(p.done);
+    }
+    return true;
+  };
+  ASSERT_TRUE(buildVoxels(7, scene(7, 9, 2000), options).isOk());
+  EXPECT_EQ(merged, (std::vector<uint64_t>{0, 1, 2, 3, 4}));
+
+  size_t seen = 0;
+  options.progress = [&](const Progress& p) {
+    if (std::string(p.phase) != "merge") return true;
+    seen = std::max(seen, spillFilesIn(dir.path()).size());
+    return p.done < 2;
+  };
+  auto dag = buildVoxels(7, scene(7, 9, 2000), options);
+  ASSERT_FALSE(dag.isOk());
+  EXPECT_EQ(dag.status().code(), StatusCode::kCancelled);
+  EXPECT_THAT(dag.status().message(), HasSubstr("merging"));
+  EXPECT_GT(seen, 0u);
+  EXPECT_TRUE(spillFilesIn(dir.path()).empty());
+}
+
 // ---------------------------------------------------------------------------
 // Errors.
 

@@ -77,6 +77,7 @@ Result<Dag> buildDag(VoxelSource& source, const BuildOptions& options) {
     spill.budgetBytes = std::max<uint64_t>(options.memoryLimit / 8, 1);
     spill.sortBytes = std::max<uint64_t>(options.memoryLimit / 16, 1);
     spill.tmpDir = options.tmpDir;
+    spill.progress = options.progress;
     LSVDAG_ASSIGN_OR_RETURN(tables, detail::makeSpillingLevelTables(L, C, std::move(spill)));
   } else {
     tables = detail::makeInMemoryLevelTables(L, C);

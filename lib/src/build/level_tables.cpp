@@ -154,9 +154,19 @@ class SpillingLevelTables final : public LevelTables {
     out.dag.reset(levels_);
     Dag& dag = out.dag.dag();
     std::vector<SpillFile> maps;  // per run: local -> global ids of the height just merged
+    const uint64_t heights = static_cast<uint64_t>(chunkLevels_ - 1);
+    auto report = [&](int h) -> Status {
+      if (options_.progress &&
+          !options_.progress(Progress{"merge", static_cast<uint64_t>(h - 1), heights}))
+        return cancelled("cancelled while merging the spilled level tables");
+      return Status::ok();
+    };
+    LSVDAG_RETURN_IF_ERROR(report(1));
     LSVDAG_RETURN_IF_ERROR((mergeHeight<LeafRec, LeafLess>(2, maps, dag)));
+    LSVDAG_RETURN_IF_ERROR(report(2));
     for (int h = 3; h <= chunkLevels_; ++h) {
       LSVDAG_RETURN_IF_ERROR((mergeHeight<NodeRec, NodeLess>(h, maps, dag)));
+      LSVDAG_RETURN_IF_ERROR(report(h));
     }
     std::vector<uint32_t> top, roots;
     for (size_t r = 0; r < runs_.size(); ++r) {

@@ -40,6 +40,9 @@ struct SpillOptions {
   uint64_t sortBytes = 32ULL << 20;
   std::string tmpDir;      // empty: $TMPDIR or /tmp
   size_t mergeFanIn = 16;  // files merged at once by the external sorts
+  /// Called in finish() as each height is merged ("merge", heights done of
+  /// C - 1); returning false cancels it (kCancelled).
+  ProgressCallback progress;
 };
 
 /// Level tables that spill to disk (DESIGN.md §2) and give exactly the
