@@ -416,7 +416,7 @@ Result<LossyResult> compressLossy(const Dag& dag, const LossyOptions& options) {
     return result;
   }
   const int top = dag.levels - 1;  // the root is never clustered
-  const auto erc = detail::effectiveRefCounts(dag);
+  auto erc = detail::effectiveRefCounts(dag);
   std::vector<uint64_t> topo, topoBelow;  // topology hashes of heights h and h-1
 
   // affected[id] at the previous height: replaced, a representative, or frozen.
@@ -542,6 +542,12 @@ Result<LossyResult> compressLossy(const Dag& dag, const LossyOptions& options) {
       apply(report.heights[static_cast<size_t>(mg.height - kLeafHeight)], mg);
     std::vector<Merge>().swap(merges);
   }
+  // Only the input, the rewire maps and the result from here on.
+  std::vector<std::vector<uint64_t>>().swap(erc);
+  std::vector<uint64_t>().swap(topo);
+  std::vector<uint64_t>().swap(topoBelow);
+  std::vector<uint8_t>().swap(affected);
+  std::vector<uint8_t>().swap(affectedBelow);
   result.dag = detail::reduceRewired(dag, rewire);
   rewire.clear();
   report.rewiringSeconds = secondsSince(t2);
