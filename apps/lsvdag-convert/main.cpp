@@ -486,7 +486,7 @@ int main(int argc, char** argv) {
   if (o.lossy) {
     const auto l0 = Clock::now();
     o.lossyOptions.progress = bar.callback();
-    o.lossyOptions.memoryLimit = remainingBudget(o.memoryLimitBytes) / 4;
+    o.lossyOptions.memoryLimit = remainingBudget(o.memoryLimitBytes) / 8;
     Result<LossyResult> lossy = compressLossy(dag, o.lossyOptions);
     bar.finish();
     if (!lossy) return app::fail(program, lossy.status());

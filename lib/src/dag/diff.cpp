@@ -7,14 +7,18 @@
 
 namespace lsvdag {
 
-std::vector<std::vector<uint64_t>> subtreeVoxelCounts(const Dag& dag) {
+namespace {
+
+// subtreeVoxelCounts(), freeing each height below `keepFrom` once the height
+// above it is counted, so that at most two low heights exist at once.
+std::vector<std::vector<uint64_t>> subtreeVoxelCountsUpTo(const Dag& dag, int keepFrom) {
   std::vector<std::vector<uint64_t>> counts(static_cast<size_t>(std::max(dag.levels, 2) + 1));
   auto& leaves = counts[kLeafHeight];
   leaves.reserve(dag.leaves.size());
   for (uint64_t w : dag.leaves) leaves.push_back(static_cast<uint64_t>(detail::popcount64(w)));
   for (int h = 3; h <= dag.levels; ++h) {
     const InteriorLevel& l = dag.level(h);
-    const std::vector<uint64_t>& below = counts[static_cast<size_t>(h - 1)];
+    std::vector<uint64_t>& below = counts[static_cast<size_t>(h - 1)];
     std::vector<uint64_t>& here = counts[static_cast<size_t>(h)];
     here.resize(l.nodeCount());
     for (uint32_t n = 0; n < l.nodeCount(); ++n) {
@@ -22,8 +26,15 @@ std::vector<std::vector<uint64_t>> subtreeVoxelCounts(const Dag& dag) {
       for (uint32_t c = l.firstChild[n]; c < l.firstChild[n + 1]; ++c) s += below[l.children[c]];
       here[n] = s;
     }
+    if (h - 1 < keepFrom) std::vector<uint64_t>().swap(below);
   }
   return counts;
+}
+
+}  // namespace
+
+std::vector<std::vector<uint64_t>> subtreeVoxelCounts(const Dag& dag) {
+  return subtreeVoxelCountsUpTo(dag, 0);
 }
 
 namespace {
@@ -43,7 +54,7 @@ class PairMemo {
   }
 
   void insert(uint64_t key, uint64_t value) {
-    if ((size_ + 1) * 2 > keys_.size()) grow();
+    if ((size_ + 1) * 4 > keys_.size() * 3) grow();
     size_t i = detail::mix64(key) & mask_;
     while (keys_[i] != kEmpty) i = (i + 1) & mask_;
     keys_[i] = key;
@@ -68,22 +79,36 @@ class PairMemo {
   size_t mask_ = 0, size_ = 0;
 };
 
+// Heights below this are neither memoised nor have their voxel counts
+// stored: a pair there is reached at most eight times per pair (or node)
+// one height up, so redoing it costs a few hundred popcounts, while the
+// lowest heights hold most nodes and would need most of the memory.
+constexpr int kStoredFrom = 5;
+
+// Voxel counts of every node of heights kStoredFrom and up; lower heights
+// stay empty (they are counted again when needed).
+std::vector<std::vector<uint64_t>> upperVoxelCounts(const Dag& dag) {
+  std::vector<std::vector<uint64_t>> counts = subtreeVoxelCountsUpTo(dag, kStoredFrom);
+  for (int h = 0; h < kStoredFrom && h < static_cast<int>(counts.size()); ++h)
+    std::vector<uint64_t>().swap(counts[static_cast<size_t>(h)]);
+  return counts;
+}
+
 class PairWalk {
  public:
   PairWalk(const Dag& a, const Dag& b)
       : a_(a),
         b_(b),
-        countA_(subtreeVoxelCounts(a)),
-        countB_(subtreeVoxelCounts(b)),
+        countA_(upperVoxelCounts(a)),
+        countB_(upperVoxelCounts(b)),
         memo_(static_cast<size_t>(a.levels + 1)) {}
 
   uint64_t differing(int h, uint32_t x, uint32_t y) {
     if (h == kLeafHeight)
       return static_cast<uint64_t>(detail::popcount64(a_.leaves[x] ^ b_.leaves[y]));
-    // Height 3 is at most eight popcounts: cheaper to redo than to look up.
     const uint64_t key = static_cast<uint64_t>(x) << 32 | y;
     PairMemo& memo = memo_[static_cast<size_t>(h)];
-    if (h > 3) {
+    if (h >= kStoredFrom) {
       if (const uint64_t* known = memo.find(key)) return *known;
     }
     const InteriorLevel& la = a_.level(h);
@@ -96,27 +121,30 @@ class PairWalk {
       if (inA && inB) {
         d += differing(h - 1, la.children[ca++], lb.children[cb++]);
       } else if (inA) {
-        d += countA_[static_cast<size_t>(h - 1)][la.children[ca++]];
+        d += count(a_, countA_, h - 1, la.children[ca++]);
       } else if (inB) {
-        d += countB_[static_cast<size_t>(h - 1)][lb.children[cb++]];
+        d += count(b_, countB_, h - 1, lb.children[cb++]);
       }
     }
-    if (h > 3) memo.insert(key, d);
+    if (h >= kStoredFrom) memo.insert(key, d);
     return d;
   }
 
-  uint64_t totalA() const {
-    return countA_[static_cast<size_t>(a_.levels)].empty()
-               ? 0
-               : countA_[static_cast<size_t>(a_.levels)][0];
-  }
-  uint64_t totalB() const {
-    return countB_[static_cast<size_t>(b_.levels)].empty()
-               ? 0
-               : countB_[static_cast<size_t>(b_.levels)][0];
-  }
+  uint64_t totalA() const { return a_.empty() ? 0 : count(a_, countA_, a_.levels, 0); }
+  uint64_t totalB() const { return b_.empty() ? 0 : count(b_, countB_, b_.levels, 0); }
 
  private:
+  static uint64_t count(const Dag& d, const std::vector<std::vector<uint64_t>>& stored, int h,
+                        uint32_t id) {
+    if (h == kLeafHeight) return static_cast<uint64_t>(detail::popcount64(d.leaves[id]));
+    if (h >= kStoredFrom) return stored[static_cast<size_t>(h)][id];
+    const InteriorLevel& l = d.level(h);
+    uint64_t s = 0;
+    for (uint32_t c = l.firstChild[id]; c < l.firstChild[id + 1]; ++c)
+      s += count(d, stored, h - 1, l.children[c]);
+    return s;
+  }
+
   const Dag& a_;
   const Dag& b_;
   std::vector<std::vector<uint64_t>> countA_, countB_;
