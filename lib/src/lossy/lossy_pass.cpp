@@ -417,7 +417,7 @@ Result<LossyResult> compressLossy(const Dag& dag, const LossyOptions& options) {
   }
   const int top = dag.levels - 1;  // the root is never clustered
   auto erc = detail::effectiveRefCounts(dag);
-  std::vector<uint64_t> topo, topoBelow;  // topology hashes of heights h and h-1
+  std::vector<uint64_t> topo, topoBelow;  // topology hashes of height h (and h-1, briefly)
 
   // affected[id] at the previous height: replaced, a representative, or frozen.
   std::vector<uint8_t> affected, affectedBelow;
@@ -462,6 +462,7 @@ Result<LossyResult> compressLossy(const Dag& dag, const LossyOptions& options) {
     hr.candidates = cand.size();
     topoBelow.swap(topo);
     topo = detail::topologyHashesAt(dag, h, topoBelow);
+    std::vector<uint64_t>().swap(topoBelow);  // only height h's are compared
 
     std::vector<FoundMerge> found;
     auto clusterBatch = [&](uint32_t n, EdgeParts&& parts, const std::vector<uint32_t>& nodes,
@@ -528,6 +529,9 @@ Result<LossyResult> compressLossy(const Dag& dag, const LossyOptions& options) {
     }
     report.heights.push_back(hr);
     affectedBelow.swap(affected);
+    // Without a budget, a height's reference counts are done with once its
+    // merges are applied; a budget ranks all merges at the end.
+    if (options.maxError < 0) std::vector<uint64_t>().swap(erc[static_cast<size_t>(h)]);
 
     if (options.progress &&
         !options.progress({"lossy", static_cast<uint64_t>(h - 1), static_cast<uint64_t>(top - 1)}))
