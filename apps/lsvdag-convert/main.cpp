@@ -462,7 +462,6 @@ int main(int argc, char** argv) {
   if (!app.count("--memory-limit")) o.memoryLimitBytes = defaultMemoryLimit();
   o.lossyOptions.threads = o.threads;
 
-  app::returnLargeFreesPromptly();
   const auto t0 = Clock::now();
   app::ProgressBar bar(!o.quiet);
   Result<Loaded> loaded = load(o, in, bar);
@@ -486,6 +485,9 @@ int main(int argc, char** argv) {
   if (o.lossy) {
     const auto l0 = Clock::now();
     o.lossyOptions.progress = bar.callback();
+    // The pass allocates and frees large per-height arrays; the build runs
+    // faster with glibc's default.
+    app::returnLargeFreesPromptly();
     o.lossyOptions.memoryLimit = remainingBudget(o.memoryLimitBytes) / 8;
     Result<LossyResult> lossy = compressLossy(dag, o.lossyOptions);
     bar.finish();
