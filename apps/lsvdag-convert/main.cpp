@@ -364,7 +364,8 @@ int main(int argc, char** argv) {
       ->expected(6);
   app.add_option(
          "--chunk-levels", o.chunkLevels,
-         "Chunk size C in levels (3..L; default min(L, 9)); output is identical for any value")
+         "Chunk size C in levels (3..L; default min(L, 9), less under a small --memory-limit); "
+         "output is identical for any value")
       ->check(CLI::Range(3, kMaxLevels));
   app.add_option("--grid", o.grid,
                  ".vdb input: the grid to read (default: the only grid, or the first)");
@@ -524,7 +525,7 @@ int main(int argc, char** argv) {
     if (in == Kind::kMesh) j.key("triangles").value(loaded->triangles);
     j.key("levels").value(dag.levels);
     if (in == Kind::kMesh || in == Kind::kVdb) {
-      j.key("chunk_levels").value(o.chunkLevels > 0 ? o.chunkLevels : std::min(dag.levels, 9));
+      j.key("chunk_levels").value(loaded->buildStats.chunkLevels);
       j.key("threads").value(
           o.threads > 0 ? o.threads
                         : static_cast<int>(std::max(1u, std::thread::hardware_concurrency())));

@@ -42,7 +42,10 @@ import subprocess
 import sys
 import tempfile
 
-REPO = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+sys.dont_write_bytecode = True  # no __pycache__ in the source tree
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from bench_lossy import REPO, find_convert, repo_path  # noqa: E402  (shared checks)
+
 DEFAULT_CONVERT = "build/release/apps/lsvdag-convert/lsvdag-convert"
 DEFAULT_MODEL = "../shared/data/dragon.ply"
 MODES = ("lossless", "lossy")
@@ -51,24 +54,6 @@ TSV_FIELDS = ["model", "L", "mode", "threads", "memory_limit", "limit_bytes", "v
               "file_bytes", "bytes_svdag", "bytes_paper", "spill_bytes", "spill_runs", "wall_s",
               "peak_rss_kb", "within_limit", "error", "voxels_changed", "voxels_input",
               "seconds_total", "seconds_build", "seconds_lossy"]
-
-
-def repo_path(p):
-    """A path given relative to the repository root (absolute paths stay)."""
-    return p if os.path.isabs(p) else os.path.normpath(os.path.join(REPO, p))
-
-
-def find_convert(path):
-    convert = repo_path(path)
-    if not (os.path.isfile(convert) and os.access(convert, os.X_OK)):
-        sys.exit(f"error: converter binary not found or not executable: {convert}\n"
-                 f"Build it first, e.g.\n"
-                 f"  cmake -S {REPO} -B {REPO}/build/release -DCMAKE_BUILD_TYPE=Release\n"
-                 f"  cmake --build {REPO}/build/release --target lsvdag-convert\n"
-                 f"or pass --convert PATH.")
-    if not os.access("/usr/bin/time", os.X_OK):
-        sys.exit("error: /usr/bin/time is missing (Debian package 'time'); it measures peak RSS")
-    return convert
 
 
 def parse_size(text):

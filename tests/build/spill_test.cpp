@@ -388,6 +388,43 @@ TEST(SpillingBuild, SpillFilesAreRemovedAfterCancellation) {
   }
 }
 
+TEST(SpillingBuild, TheMemoryLimitPicksTheChunkSize) {
+  // Two workers' chunk buffers are 2 · 8 · 8^(C-2) bytes: 32 MiB at C = 9,
+  // 4 MiB at C = 8; they must fit in an eighth of the limit.
+  TempDir dir;
+  const std::vector<Voxel> voxels = scene(9, 5, 3000);
+  BuildOptions plain;
+  plain.threads = 2;
+  const auto reference = buildVoxels(9, voxels, plain);
+  ASSERT_TRUE(reference.isOk());
+  for (const auto& [limit, expected] : std::vector<std::pair<uint64_t, int>>{{0, 9},
+                                                                             {256ULL << 20, 9},
+                                                                             {255ULL << 20, 8},
+                                                                             {32ULL << 20, 8},
+                                                                             {31ULL << 20, 7},
+                                                                             {1, 6}}) {
+    SCOPED_TRACE(limit);
+    BuildStats stats;
+    BuildOptions options = plain;
+    options.memoryLimit = limit;
+    options.tmpDir = dir.path();
+    options.stats = &stats;
+    const auto dag = buildVoxels(9, voxels, options);
+    ASSERT_TRUE(dag.isOk()) << dag.status().message();
+    EXPECT_EQ(stats.chunkLevels, expected);
+    EXPECT_TRUE(testing::identicalDags(*reference, *dag));
+  }
+  // An explicit chunk size is kept.
+  BuildStats stats;
+  BuildOptions options = plain;
+  options.memoryLimit = 1;
+  options.chunkLevels = 9;
+  options.tmpDir = dir.path();
+  options.stats = &stats;
+  ASSERT_TRUE(buildVoxels(9, voxels, options).isOk());
+  EXPECT_EQ(stats.chunkLevels, 9);
+}
+
 TEST(SpillingBuild, TheFinalMergeReportsProgressAndCanBeCancelled) {
   TempDir dir;
   std::vector<uint64_t> merged;

@@ -51,10 +51,13 @@ class VoxelSource {
 struct BuildStats {
   uint64_t spillBytes = 0;  // compressed bytes written to spill files
   uint64_t spillRuns = 0;   // runs of the level tables written to disk
+  int chunkLevels = 0;      // the chunk size C used
 };
 
 struct BuildOptions {
-  /// Chunk size C in levels; 0 picks min(L, 9). Must be in [3, L] otherwise.
+  /// Chunk size C in levels; 0 picks min(L, 9), lowered (down to 6) while the
+  /// workers' chunk buffers, 8 · 8^(C-2) bytes each, would pass an eighth of
+  /// memoryLimit. Must be in [3, L] otherwise.
   int chunkLevels = 0;
   /// Worker threads; 0 uses the hardware concurrency. Output is identical for any value.
   int threads = 0;

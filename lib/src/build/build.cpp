@@ -49,14 +49,20 @@ Result<Dag> buildDag(VoxelSource& source, const BuildOptions& options) {
     return invalidArgument("levels " + std::to_string(L) + " outside [" +
                            std::to_string(kMinLevels) + ", " + std::to_string(kMaxLevels) + "]");
   }
-  const int C = options.chunkLevels == 0 ? std::min(L, 9) : options.chunkLevels;
+  int threads = options.threads > 0
+                    ? options.threads
+                    : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  int C = options.chunkLevels;
+  if (C == 0) {
+    C = std::min(L, 9);
+    // Each worker's dense brick buffer is 8 · 8^(C-2) bytes (16 MiB at C = 9).
+    auto buffers = [&](int c) { return static_cast<uint64_t>(threads) << (3 * (c - 2) + 3); };
+    while (options.memoryLimit > 0 && C > 6 && buffers(C) > options.memoryLimit / 8) --C;
+  }
   if (C < 3 || C > L) {
     return invalidArgument("chunk levels " + std::to_string(C) + " outside [3, " +
                            std::to_string(L) + "]");
   }
-  int threads = options.threads > 0
-                    ? options.threads
-                    : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   LSVDAG_ASSIGN_OR_RETURN(std::vector<uint64_t> chunks, source.prepare(C));
   const uint64_t chunkLimit = 1ULL << (3 * (L - C));
   for (size_t i = 0; i < chunks.size(); ++i) {
@@ -177,7 +183,10 @@ Result<Dag> buildDag(VoxelSource& source, const BuildOptions& options) {
 
   if (nonEmptyChunks.empty()) return invalidInput("the scene is empty: no voxel is set");
   LSVDAG_ASSIGN_OR_RETURN(detail::MergedLevels merged, tables->finish());
-  if (options.stats != nullptr) *options.stats = tables->stats();
+  if (options.stats != nullptr) {
+    *options.stats = tables->stats();
+    options.stats->chunkLevels = C;
+  }
   std::vector<detail::KeyedId> top;
   top.reserve(nonEmptyChunks.size());
   for (size_t i = 0; i < nonEmptyChunks.size(); ++i)
