@@ -302,7 +302,7 @@ void clusterIslands(const Dag& dag, int h, const std::vector<uint32_t>& cand,
                     const std::vector<uint32_t>& lowest, const std::vector<detail::Island>& islands,
                     uint64_t m, const LossyOptions& options, int threads, uint64_t& clusters,
                     std::vector<FoundMerge>& out) {
-  std::vector<std::vector<Merge>> perIsland(islands.size());
+  std::vector<std::vector<FoundMerge>> perIsland(islands.size());
   std::vector<uint64_t> clusterCounts(islands.size(), 0);
   detail::MclOptions mcl;
   mcl.inflation = options.inflation;
@@ -325,7 +325,8 @@ void clusterIslands(const Dag& dag, int h, const std::vector<uint32_t>& cand,
       std::vector<uint32_t> size(reps.size(), 0);
       for (uint32_t c : cluster) ++size[c];
       for (uint32_t s : size) clusterCounts[k] += s >= 2 ? 1 : 0;
-      std::vector<Merge>& result = perIsland[k];
+      std::vector<FoundMerge>& result = perIsland[k];
+      const uint32_t first = lowest[island.vertices[0]];
       for (uint32_t v = 0; v < n; ++v) {
         const uint32_t r = reps[cluster[v]];
         if (r == v) continue;
@@ -333,15 +334,13 @@ void clusterIslands(const Dag& dag, int h, const std::vector<uint32_t>& cand,
         const uint64_t d = detail::subtreeDistance(dag, h, member, rep);
         if (d == detail::kTopologyDiffers) continue;  // cannot happen inside an island
         if (options.strict && d > m) continue;
-        result.push_back({h, member, rep, d});
+        result.push_back({first, member, rep, d});
       }
     }
   });
   for (uint64_t c : clusterCounts) clusters += c;
-  for (size_t k = 0; k < islands.size(); ++k) {
-    const uint32_t first = lowest[islands[k].vertices[0]];
-    for (const Merge& mg : perIsland[k]) out.push_back({first, mg.member, mg.rep, mg.distance});
-  }
+  for (const std::vector<FoundMerge>& merges : perIsland)
+    out.insert(out.end(), merges.begin(), merges.end());
 }
 
 // Candidates compared and clustered at a time at one interior height (whole
@@ -417,7 +416,7 @@ Result<LossyResult> compressLossy(const Dag& dag, const LossyOptions& options) {
   }
   const int top = dag.levels - 1;  // the root is never clustered
   auto erc = detail::effectiveRefCounts(dag);
-  std::vector<uint64_t> topo, topoBelow;  // topology hashes of height h (and h-1, briefly)
+  std::vector<uint64_t> topo;  // topology hashes of height h
 
   // affected[id] at the previous height: replaced, a representative, or frozen.
   std::vector<uint8_t> affected, affectedBelow;
@@ -460,9 +459,11 @@ Result<LossyResult> compressLossy(const Dag& dag, const LossyOptions& options) {
       if (!affected[n] && erc[static_cast<size_t>(h)][n] <= options.maxRefCount) cand.push_back(n);
     }
     hr.candidates = cand.size();
-    topoBelow.swap(topo);
-    topo = detail::topologyHashesAt(dag, h, topoBelow);
-    std::vector<uint64_t>().swap(topoBelow);  // only height h's are compared
+    {
+      std::vector<uint64_t> below;  // height h-1's, only needed to hash height h
+      below.swap(topo);
+      topo = detail::topologyHashesAt(dag, h, below);
+    }
 
     std::vector<FoundMerge> found;
     auto clusterBatch = [&](uint32_t n, EdgeParts&& parts, const std::vector<uint32_t>& nodes,
@@ -549,7 +550,6 @@ Result<LossyResult> compressLossy(const Dag& dag, const LossyOptions& options) {
   // Only the input, the rewire maps and the result from here on.
   std::vector<std::vector<uint64_t>>().swap(erc);
   std::vector<uint64_t>().swap(topo);
-  std::vector<uint64_t>().swap(topoBelow);
   std::vector<uint8_t>().swap(affected);
   std::vector<uint8_t>().swap(affectedBelow);
   result.dag = detail::reduceRewired(dag, rewire);
