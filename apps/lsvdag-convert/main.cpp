@@ -490,7 +490,7 @@ int main(int argc, char** argv) {
     // faster with glibc's default.
     app::returnLargeFreesPromptly();
     o.lossyOptions.memoryLimit = remainingBudget(o.memoryLimitBytes) / 8;
-    Result<LossyResult> lossy = compressLossy(dag, o.lossyOptions);
+    Result<LossyResult> lossy = compressLossy(std::move(dag), o.lossyOptions);
     bar.finish();
     if (!lossy) return app::fail(program, lossy.status());
     dag = std::move(lossy->dag);

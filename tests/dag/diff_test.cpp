@@ -2,6 +2,7 @@
 #include <algorithm>
 #include <iterator>
 
+#include "dag/reduce.h"
 #include "lsvdag/diff.h"
 #include "support/test_support.h"
 
@@ -84,6 +85,58 @@ TEST(Diff, SubtreeCountsSumToTheScene) {
   ASSERT_EQ(counts.size(), 7u);
   EXPECT_EQ(counts[6].size(), 1u);
   EXPECT_EQ(counts[6][0], voxelCount(a));
+}
+
+// A scene of a few 8³ patterns placed at random: shared subtrees at every
+// height, so one redirected reference shows up in many places.
+std::vector<Voxel> tiledPatterns(Rng& rng, int levels) {
+  std::vector<std::vector<Voxel>> patterns(4);
+  for (auto& p : patterns) {
+    for (int i = 0; i < 40; ++i) p.push_back({rng.below(8), rng.below(8), rng.below(8)});
+  }
+  std::vector<Voxel> v;
+  const uint32_t cells = 1u << (levels - 3);
+  for (int t = 0; t < 60; ++t) {
+    const uint32_t cx = rng.below(cells) * 8, cy = rng.below(cells) * 8, cz = rng.below(cells) * 8;
+    for (const Voxel& q : patterns[rng.below(4)]) v.push_back({cx + q[0], cy + q[1], cz + q[2]});
+  }
+  return v;
+}
+
+TEST(Diff, RewiredWalkEqualsTheReducedResult) {
+  Rng rng(77);
+  int changed = 0;
+  for (int levels : {3, 5, 7, 8}) {
+    for (int trial = 0; trial < 8; ++trial) {
+      const Dag dag = buildFromVoxels(levels, tiledPatterns(rng, levels));
+      // Redirect some references at some heights to other nodes of the same height.
+      detail::Rewire rewire(static_cast<size_t>(levels));
+      for (int h = kLeafHeight; h < levels; ++h) {
+        const uint32_t n = dag.nodeCount(h);
+        if (n < 2 || rng.below(3) == 0) continue;
+        std::vector<uint32_t>& map = rewire[static_cast<size_t>(h)];
+        map.resize(n);
+        for (uint32_t c = 0; c < n; ++c) map[c] = rng.below(4) == 0 ? rng.below(n) : c;
+      }
+      const Dag reduced = detail::reduceRewired(dag, rewire);
+      const VoxelDiff walked = detail::diffRewired(dag, rewire);
+      const std::vector<uint64_t> before = visitedMorton(dag), after = visitedMorton(reduced);
+      EXPECT_EQ(walked.voxelsA, before.size());
+      EXPECT_EQ(walked.voxelsB, after.size()) << "L=" << levels << " trial " << trial;
+      EXPECT_EQ(walked.differing, bruteForceDiff(before, after))
+          << "L=" << levels << " trial " << trial;
+      changed += walked.differing > 0;
+      // Consuming the input gives the same Dag and leaves the input empty.
+      Dag input = dag;
+      detail::Rewire maps = rewire;
+      const Dag consumed = detail::reduceRewired(std::move(input), std::move(maps));
+      EXPECT_TRUE(identicalDags(consumed, reduced));
+      EXPECT_TRUE(input.empty());
+      // No redirection: nothing differs.
+      EXPECT_EQ(detail::diffRewired(dag, {}).differing, 0u);
+    }
+  }
+  EXPECT_GT(changed, 20);
 }
 
 }  // namespace

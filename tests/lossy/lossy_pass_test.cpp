@@ -176,6 +176,45 @@ TEST(LossyPass, SameOutputForAnyBatchSize) {
   }
 }
 
+TEST(LossyPass, ConsumingTheInputGivesTheSameResult) {
+  // compressLossy(Dag&&) frees the input while it builds the result; the
+  // result and report are those of the const overload.
+  const Dag dag = buildFromVoxels(7, noisyShell(7, 51));
+  for (double budget : {-1.0, 0.003}) {
+    LossyOptions o;
+    o.diffFactor = 2.0;
+    o.maxError = budget;
+    const LossyResult kept = compress(dag, o);
+    Dag input = dag;
+    auto consumed = compressLossy(std::move(input), o);
+    ASSERT_TRUE(consumed.isOk()) << consumed.status().message();
+    EXPECT_TRUE(input.empty());
+    EXPECT_TRUE(identicalDags(consumed->dag, kept.dag));
+    EXPECT_EQ(consumed->report.voxelsChanged, kept.report.voxelsChanged);
+    EXPECT_EQ(consumed->report.voxelsChanged,
+              bruteForceDifference(voxelSet(dag), voxelSet(consumed->dag)));
+    EXPECT_EQ(consumed->report.merges, kept.report.merges);
+    ASSERT_EQ(consumed->report.heights.size(), kept.report.heights.size());
+    for (size_t i = 0; i < kept.report.heights.size(); ++i) {
+      const LossyHeightReport &a = kept.report.heights[i], &b = consumed->report.heights[i];
+      EXPECT_EQ(a.nodesAfter, b.nodesAfter);
+      EXPECT_EQ(a.paperBytesBefore, b.paperBytesBefore);
+      EXPECT_EQ(a.paperBytesAfter, b.paperBytesAfter);
+    }
+    EXPECT_GT(kept.report.merges, 0u);
+  }
+  // A pass that fails leaves the input as it was.
+  LossyOptions cancel;
+  cancel.progress = [](const Progress&) { return false; };
+  Dag input = dag;
+  EXPECT_EQ(compressLossy(std::move(input), cancel).status().code(), StatusCode::kCancelled);
+  EXPECT_TRUE(identicalDags(input, dag));
+  LossyOptions bad;
+  bad.inflation = -1;
+  EXPECT_EQ(compressLossy(std::move(input), bad).status().code(), StatusCode::kInvalidArgument);
+  EXPECT_TRUE(identicalDags(input, dag));
+}
+
 TEST(LossyPass, BudgetIsNeverPassed) {
   const Dag dag = buildFromVoxels(7, noisyShell(7, 9));
   LossyOptions o;

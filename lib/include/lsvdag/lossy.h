@@ -82,6 +82,11 @@ struct LossyResult {
 /// kCancelled when the progress callback asks to stop.
 Result<LossyResult> compressLossy(const Dag& dag, const LossyOptions& options);
 
+/// The same, consuming `dag`: the re-merge frees it height by height while
+/// the result grows, so the input and the result are never held whole at
+/// once. On success `dag` is left empty; on failure it is left as it was.
+Result<LossyResult> compressLossy(Dag&& dag, const LossyOptions& options);
+
 /// m = round(h² · p) for height >= 3; 1 at height 2.
 uint64_t similarityThreshold(int height, double diffFactor);
 

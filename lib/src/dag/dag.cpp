@@ -189,7 +189,11 @@ Dag reduce(const Dag& dag) { return detail::reduceRewired(dag, {}); }
 
 namespace detail {
 
-Dag reduceRewired(const Dag& dag, const std::vector<std::vector<uint32_t>>& rewire) {
+namespace {
+
+// Both reduceRewired()s: `owned`, when given, is `dag` itself (and `ownedRewire`
+// is `rewire`), freed height by height as it is merged.
+Dag reduceRewiredImpl(const Dag& dag, const Rewire& rewire, Dag* owned, Rewire* ownedRewire) {
   Dag out;
   out.levels = dag.levels;
   out.transform = dag.transform;
@@ -209,6 +213,7 @@ Dag reduceRewired(const Dag& dag, const std::vector<std::vector<uint32_t>>& rewi
       map[i] = id;
     }
   }
+  if (owned) std::vector<uint64_t>().swap(owned->leaves);
   std::vector<InteriorLevel> merged(dag.interior.size());
   for (int h = 3; h <= dag.levels; ++h) {
     const size_t below = static_cast<size_t>(h - 1);
@@ -216,10 +221,12 @@ Dag reduceRewired(const Dag& dag, const std::vector<std::vector<uint32_t>>& rewi
       std::vector<uint32_t> composed(map.size());
       for (size_t c = 0; c < map.size(); ++c) composed[c] = map[rewire[below][c]];
       map.swap(composed);
+      if (ownedRewire) std::vector<uint32_t>().swap((*ownedRewire)[below]);
     }
     std::vector<uint32_t> next;
     merged[h - 3] = dedupLevel(dag.level(h), map, next);
     map.swap(next);
+    if (owned) owned->level(h) = InteriorLevel{};
   }
   const uint32_t root = map.empty() ? 0 : map[0];
 
@@ -252,10 +259,23 @@ Dag reduceRewired(const Dag& dag, const std::vector<std::vector<uint32_t>>& rewi
       dst.append(mask, kids);
     }
     order.swap(nextOrder);
-    merged[h - 3] = InteriorLevel{};  // done with: the result and the input are the peak
+    merged[h - 3] = InteriorLevel{};  // done with
   }
   out.leaves.reserve(order.size());
   for (uint32_t old : order) out.leaves.push_back(leaves[old]);
+  return out;
+}
+
+}  // namespace
+
+Dag reduceRewired(const Dag& dag, const Rewire& rewire) {
+  return reduceRewiredImpl(dag, rewire, nullptr, nullptr);
+}
+
+Dag reduceRewired(Dag&& dag, Rewire&& rewire) {
+  Dag out = reduceRewiredImpl(dag, rewire, &dag, &rewire);
+  dag = Dag{};
+  rewire.clear();
   return out;
 }
 

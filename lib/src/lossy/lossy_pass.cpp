@@ -206,22 +206,27 @@ EdgeParts leafEdges(const Dag& dag, const std::vector<uint32_t>& cand, uint64_t 
 // of each one's group of equal hashes. Only a group's members can be similar,
 // so an island never spans two groups.
 struct Groups {
-  std::vector<std::pair<uint64_t, uint32_t>> sorted;  // (hash, candidate index)
-  std::vector<uint32_t> end;                          // per position: end of its group
+  std::vector<uint32_t> sorted;  // candidate indices, by (topology hash, index)
+  std::vector<uint32_t> end;     // per position: end of its group
 };
 
 Groups topologyGroups(const std::vector<uint32_t>& cand, const std::vector<uint64_t>& topo,
                       uint64_t& comparisons) {
   Groups g;
-  g.sorted.resize(cand.size());
-  for (size_t i = 0; i < cand.size(); ++i) g.sorted[i] = {topo[cand[i]], static_cast<uint32_t>(i)};
-  std::sort(g.sorted.begin(), g.sorted.end());
-  g.end.resize(g.sorted.size());
-  for (size_t i = g.sorted.size(); i-- > 0;) {
-    g.end[i] = (i + 1 < g.sorted.size() && g.sorted[i + 1].first == g.sorted[i].first)
-                   ? g.end[i + 1]
-                   : static_cast<uint32_t>(i + 1);
-    comparisons += g.end[i] - i - 1;
+  {
+    std::vector<std::pair<uint64_t, uint32_t>> byHash(cand.size());
+    for (size_t i = 0; i < cand.size(); ++i) byHash[i] = {topo[cand[i]], static_cast<uint32_t>(i)};
+    std::sort(byHash.begin(), byHash.end());
+    g.end.resize(byHash.size());
+    for (size_t i = byHash.size(); i-- > 0;) {
+      g.end[i] = (i + 1 < byHash.size() && byHash[i + 1].first == byHash[i].first)
+                     ? g.end[i + 1]
+                     : static_cast<uint32_t>(i + 1);
+      comparisons += g.end[i] - i - 1;
+    }
+    // The hashes are done with: the rest of the height keeps 8 bytes per candidate.
+    g.sorted.resize(byHash.size());
+    for (size_t i = 0; i < byHash.size(); ++i) g.sorted[i] = byHash[i].second;
   }
   return g;
 }
@@ -248,7 +253,7 @@ EdgeParts groupEdges(const Dag& dag, int h, const std::vector<uint32_t>& cand, c
       const size_t stop = g.end[end - 1];
       std::vector<uint64_t> words((stop - begin) * 8, 0), shapes(stop - begin, 0);
       for (size_t i = begin; i < stop; ++i) {
-        const uint32_t n = cand[g.sorted[i].second];
+        const uint32_t n = cand[g.sorted[i]];
         uint64_t* w = &words[(i - begin) * 8];
         uint32_t c = l.firstChild[n];
         for (int o = 0; o < 8; ++o) {
@@ -271,9 +276,9 @@ EdgeParts groupEdges(const Dag& dag, int h, const std::vector<uint32_t>& cand, c
     detail::parallelBlocks(last - first, block, threads, [&](size_t b0, size_t b1) {
       std::vector<WeightedEdge>& part = parts[b0 / block];
       for (size_t i = first + b0; i < first + b1; ++i) {
-        const uint32_t a = g.sorted[i].second;
+        const uint32_t a = g.sorted[i];
         for (size_t j = i + 1; j < g.end[i]; ++j) {
-          const uint32_t b = g.sorted[j].second;
+          const uint32_t b = g.sorted[j];
           const uint64_t d = detail::subtreeDistance(dag, h, cand[a], cand[b], m);
           if (d > m) continue;  // too far apart, or a hash collision
           const double weight = 1.0 - static_cast<double>(d) * weightScale;
@@ -402,7 +407,11 @@ uint64_t allowedVoxels(double fraction, uint64_t voxels) {
 
 }  // namespace
 
-Result<LossyResult> compressLossy(const Dag& dag, const LossyOptions& options) {
+namespace {
+
+// Both compressLossy()s: `owned`, when given, is `dag` itself, consumed by
+// the re-merge once nothing can fail any more.
+Result<LossyResult> compressLossyImpl(const Dag& dag, Dag* owned, const LossyOptions& options) {
   LSVDAG_RETURN_IF_ERROR(checkOptions(options));
   if (!isCanonical(dag))
     return invalidArgument("the lossy pass needs a canonical Dag (see reduce())");
@@ -411,7 +420,7 @@ Result<LossyResult> compressLossy(const Dag& dag, const LossyOptions& options) {
   LossyReport& report = result.report;
   report.voxels = voxelCount(dag);
   if (dag.empty()) {
-    result.dag = dag;
+    result.dag = owned ? std::move(*owned) : dag;
     return result;
   }
   const int top = dag.levels - 1;  // the root is never clustered
@@ -422,7 +431,7 @@ Result<LossyResult> compressLossy(const Dag& dag, const LossyOptions& options) {
   std::vector<uint8_t> affected, affectedBelow;
   std::vector<Merge> merges;  // with a budget: every merge found, to choose from
   // Rewire maps: every reference to a member will point at its representative.
-  std::vector<std::vector<uint32_t>> rewire(static_cast<size_t>(dag.levels));
+  detail::Rewire rewire(static_cast<size_t>(dag.levels));
   auto apply = [&](LossyHeightReport& hr, const Merge& mg) {
     std::vector<uint32_t>& map = rewire[static_cast<size_t>(mg.height)];
     if (map.empty()) {
@@ -465,7 +474,22 @@ Result<LossyResult> compressLossy(const Dag& dag, const LossyOptions& options) {
       topo = detail::topologyHashesAt(dag, h, below);
     }
 
+    // Without a budget every merge is applied as found: the rewire maps and
+    // `affected` do not depend on the order. A budget ranks all merges at the
+    // end, in island order, whichever batch found them.
     std::vector<FoundMerge> found;
+    auto take = [&]() {
+      for (const FoundMerge& f : found) {
+        affected[f.member] = 1;
+        affected[f.rep] = 1;
+        if (options.maxError < 0) {
+          apply(hr, {h, f.member, f.rep, f.distance});
+        } else {
+          merges.push_back({h, f.member, f.rep, f.distance});
+        }
+      }
+      found.clear();
+    };
     auto clusterBatch = [&](uint32_t n, EdgeParts&& parts, const std::vector<uint32_t>& nodes,
                             const std::vector<uint32_t>& lowest, Clock::time_point t1) {
       hr.edges += edgeCount(parts);
@@ -474,6 +498,7 @@ Result<LossyResult> compressLossy(const Dag& dag, const LossyOptions& options) {
       for (const detail::Island& island : islands)
         hr.largestIsland = std::max<uint64_t>(hr.largestIsland, island.vertices.size());
       clusterIslands(dag, h, nodes, lowest, islands, m, options, threads, hr.clusters, found);
+      if (options.maxError < 0) take();
       hr.clusteringSeconds += secondsSince(t1);
     };
     if (h == kLeafHeight) {
@@ -495,7 +520,7 @@ Result<LossyResult> compressLossy(const Dag& dag, const LossyOptions& options) {
         // Batch-local ids follow candidate order, as the islands' do.
         byIndex.resize(last - first);
         for (size_t p = first; p < last; ++p)
-          byIndex[p - first] = {groups.sorted[p].second, static_cast<uint32_t>(p - first)};
+          byIndex[p - first] = {groups.sorted[p], static_cast<uint32_t>(p - first)};
         std::sort(byIndex.begin(), byIndex.end());
         local.resize(byIndex.size());
         nodes.resize(byIndex.size());
@@ -518,16 +543,7 @@ Result<LossyResult> compressLossy(const Dag& dag, const LossyOptions& options) {
     }
     std::stable_sort(found.begin(), found.end(),
                      [](const FoundMerge& x, const FoundMerge& y) { return x.lowest < y.lowest; });
-    for (const FoundMerge& f : found) {
-      affected[f.member] = 1;
-      affected[f.rep] = 1;
-      // Without a budget every merge is applied: no need to keep them.
-      if (options.maxError < 0) {
-        apply(hr, {h, f.member, f.rep, f.distance});
-      } else {
-        merges.push_back({h, f.member, f.rep, f.distance});
-      }
-    }
+    take();
     report.heights.push_back(hr);
     affectedBelow.swap(affected);
     // Without a budget, a height's reference counts are done with once its
@@ -552,20 +568,35 @@ Result<LossyResult> compressLossy(const Dag& dag, const LossyOptions& options) {
   std::vector<uint64_t>().swap(topo);
   std::vector<uint8_t>().swap(affected);
   std::vector<uint8_t>().swap(affectedBelow);
-  result.dag = detail::reduceRewired(dag, rewire);
+  const double selectSeconds = secondsSince(t2);
+  // The exact error, measured before the result exists: the walk compares
+  // the input with itself rewired, whose voxels the result has (the re-merge
+  // is lossless), so the two Dags are never needed whole at once.
+  const auto t3 = Clock::now();
+  report.voxelsChanged = detail::diffRewired(dag, rewire).differing;
+  report.measureSeconds = secondsSince(t3);
+  for (LossyHeightReport& hr : report.heights)
+    hr.paperBytesBefore = detail::paperBytesAt(dag, hr.height);
+  const auto t4 = Clock::now();
+  result.dag = owned ? detail::reduceRewired(std::move(*owned), std::move(rewire))
+                     : detail::reduceRewired(dag, rewire);
   rewire.clear();
-  report.rewiringSeconds = secondsSince(t2);
-
+  report.rewiringSeconds = selectSeconds + secondsSince(t4);
   for (LossyHeightReport& hr : report.heights) {
     hr.nodesAfter = result.dag.nodeCount(hr.height);
-    hr.paperBytesBefore = detail::paperBytesAt(dag, hr.height);
     hr.paperBytesAfter = detail::paperBytesAt(result.dag, hr.height);
   }
-  const auto t3 = Clock::now();
-  LSVDAG_ASSIGN_OR_RETURN(const VoxelDiff diff, diffVoxels(dag, result.dag));
-  report.voxelsChanged = diff.differing;
-  report.measureSeconds = secondsSince(t3);
   return result;
+}
+
+}  // namespace
+
+Result<LossyResult> compressLossy(const Dag& dag, const LossyOptions& options) {
+  return compressLossyImpl(dag, nullptr, options);
+}
+
+Result<LossyResult> compressLossy(Dag&& dag, const LossyOptions& options) {
+  return compressLossyImpl(dag, &dag, options);
 }
 
 }  // namespace lsvdag
