@@ -16,6 +16,7 @@ add_subdirectory(src/dag)
 add_subdirectory(src/build)
 add_subdirectory(src/format)
 add_subdirectory(src/lossy)
+add_subdirectory(src/view)
 
 if(LSVDAG_BUILD_IO)
   find_package(draco REQUIRED)

@@ -1,0 +1,135 @@
+// A read-only view of a scene for engines: point and box queries, levels of
+// detail and ray casting, straight over the svdag node words of a .lsvdag
+// file (memory-mapped, not copied) or of an in-memory Dag.
+//
+//   auto view = lsvdag::DagView::openFile("scene.lsvdag");   // maps, reads no nodes
+//   if (!view) { ... view.status().message() ... }
+//   bool solid = view->contains(x, y, z);
+//   lsvdag::RayHit hit = view->castRay(ray);
+//
+// Every word the view follows is checked against the level table first, so a
+// hostile file can give wrong answers but never an out-of-bounds read; use
+// validateFile() (lsvdag-validate) to check a file completely.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "lsvdag/dag.h"
+#include "lsvdag/status.h"
+
+namespace lsvdag {
+
+/// A ray in voxel coordinates: the points origin + t * direction, t in
+/// [tMin, tMax]. Voxel (i, j, k) is the unit cube [i, i+1) x [j, j+1) x
+/// [k, k+1); the scene is [0, 2^levels)^3. The direction need not be unit
+/// length but must not be zero.
+struct Ray {
+  std::array<double, 3> origin{0, 0, 0};
+  std::array<double, 3> direction{0, 0, 1};
+  double tMin = 0.0;
+  double tMax = 1e300;
+};
+
+/// The first solid cell a ray meets.
+struct RayHit {
+  bool hit = false;
+  /// Ray parameter where the ray enters the cell (tMin when it starts inside).
+  double t = 0.0;
+  /// The cell, in cells of the level of detail (voxels at lod 0): the cell
+  /// covers voxels [cell * 2^lod, (cell + 1) * 2^lod) on each axis.
+  std::array<uint32_t, 3> cell{0, 0, 0};
+  /// Outward normal of the face the ray entered through: one axis, +1 or -1;
+  /// all zero when the ray starts inside the cell.
+  std::array<int, 3> normal{0, 0, 0};
+};
+
+/// Options of DagView::openFile().
+struct ViewOptions {
+  /// The finest level of detail the view will serve (see DagView), in
+  /// [0, levels]: with lod > 0 only the NODE words of heights levels down to
+  /// max(lod + 1, 2) are mapped and read (a prefix of the section, whatever
+  /// the file's size), and queries asking for a finer level are answered at
+  /// this one.
+  int lod = 0;
+};
+
+/// A read-only scene. Levels of detail: at lod H (0 <= H <= levels) the
+/// scene is made of cells of 2^H voxels per side, and a cell is solid when
+/// any voxel inside it is set (the max-pooled scene; lod 0 is the voxels
+/// themselves). Coordinates of queries are voxel coordinates at every lod.
+/// Thread-safe for concurrent queries. Movable, not copyable.
+class DagView {
+ public:
+  /// Maps the .lsvdag file at `path` and checks its header, table of
+  /// contents, GRID and LVLS (with their checksums) without reading the
+  /// NODE section. A zstd-compressed NODE section cannot be mapped: it is
+  /// decoded into memory instead (the words of the heights needed only).
+  /// Fails with kIoError (unreadable), kUnsupportedFormat or kCorruptFile as
+  /// readFileInfo() does, and kInvalidArgument for options out of range.
+  /// The file must not be truncated while it is mapped (as for any mapping).
+  static Result<DagView> openFile(const std::string& path, const ViewOptions& options = {});
+
+  /// A view of `dag` (its svdag words, built once and owned by the view).
+  /// Fails with kInvalidArgument for an empty or malformed Dag.
+  static Result<DagView> fromDag(const Dag& dag);
+
+  /// A view of a complete encoded .lsvdag file held in memory (owned by the
+  /// view), checked as openFile() checks a file; `name` is used in messages.
+  static Result<DagView> fromEncoded(std::vector<uint8_t> bytes, const ViewOptions& options = {},
+                                     const std::string& name = "<memory>");
+
+  /// A moved-from view may only be assigned to or destroyed.
+  DagView(DagView&&) noexcept;
+  DagView& operator=(DagView&&) noexcept;
+  ~DagView();
+
+  int levels() const;
+  /// The finest level of detail this view serves (ViewOptions::lod).
+  int finestLod() const;
+  /// Voxel count stated by the file (or of the Dag).
+  uint64_t voxelCount() const;
+  const GridTransform& transform() const;
+  /// World position of a point in voxel coordinates, and back.
+  std::array<double, 3> voxelToWorld(const std::array<double, 3>& voxel) const;
+  std::array<double, 3> worldToVoxel(const std::array<double, 3>& world) const;
+  /// Bytes of node words the view serves from (mapped or owned).
+  uint64_t nodeBytes() const;
+  /// Whether the node words are mapped from the file rather than copied.
+  bool mapped() const;
+
+  /// Whether the cell at `lod` holding voxel (x, y, z) is solid; false
+  /// outside the scene. In every query a lod below finestLod() counts as
+  /// finestLod() and one above levels() as levels().
+  bool contains(uint32_t x, uint32_t y, uint32_t z, int lod = 0) const;
+
+  /// Solid cells at `lod` inside the voxel box [lo, hi) (hi exclusive; a
+  /// cell counts when any of its voxels is in the box), counted without
+  /// expanding whole subtrees that lie inside the box.
+  uint64_t countInBox(const std::array<uint32_t, 3>& lo, const std::array<uint32_t, 3>& hi,
+                      int lod = 0) const;
+  /// Calls visit(cell) for each solid cell at `lod` inside [lo, hi) (as in
+  /// countInBox()), in Morton order; cells are in cell coordinates (voxels
+  /// at lod 0).
+  void forEachInBox(const std::array<uint32_t, 3>& lo, const std::array<uint32_t, 3>& hi,
+                    const std::function<void(const std::array<uint32_t, 3>&)>& visit,
+                    int lod = 0) const;
+
+  /// The first solid cell at `lod` along `ray` within [tMin, tMax]: a
+  /// stack-based front-to-back octree traversal of the DAG.
+  RayHit castRay(const Ray& ray, int lod = 0) const;
+  /// castRay() for each of `count` rays, on `threads` threads (0: all
+  /// cores); hits[i] is the hit of rays[i].
+  void castRays(const Ray* rays, size_t count, RayHit* hits, int lod = 0, int threads = 0) const;
+
+ private:
+  struct Impl;
+  explicit DagView(std::unique_ptr<Impl> impl);
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace lsvdag
