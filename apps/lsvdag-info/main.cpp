@@ -4,11 +4,13 @@
 #include <cstdlib>
 #include <iostream>
 #include <string>
+#include <vector>
 
 #include "CLI/CLI.hpp"
 #include "app_support.h"
 #include "lsvdag/dag.h"
 #include "lsvdag/format.h"
+#include "lsvdag/view.h"
 
 namespace {
 
@@ -147,6 +149,33 @@ void printText(const std::string& path, const FileContents& file, const DagSizes
   }
 }
 
+// --contains: one point query through a read-only view, which maps the file
+// and reads only the nodes on the query's path.
+int query(const std::string& program, const std::string& path, const std::vector<uint32_t>& xyz,
+          int lod, bool json) {
+  ViewOptions options;
+  options.lod = lod;
+  Result<DagView> view = DagView::openFile(path, options);
+  if (!view) return app::fail(program, view.status());
+  const bool solid = view->contains(xyz[0], xyz[1], xyz[2], lod);
+  if (json) {
+    app::JsonWriter j;
+    j.beginObject();
+    j.key("file").value(path);
+    j.key("point").beginArray();
+    for (uint32_t c : xyz) j.value(c);
+    j.endArray();
+    j.key("lod").value(lod);
+    j.key("contains").value(solid);
+    j.endObject();
+    std::cout << j.str() << "\n";
+  } else {
+    std::cout << (lod == 0 ? "voxel (" : "cell at lod " + std::to_string(lod) + " of (") << xyz[0]
+              << ", " << xyz[1] << ", " << xyz[2] << "): " << (solid ? "set" : "empty") << "\n";
+  }
+  return app::kExitOk;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -159,8 +188,25 @@ int main(int argc, char** argv) {
   bool json = false;
   app.add_option("file", path, "The .lsvdag file")->required();
   app.add_flag("--json", json, "Print one JSON object instead of text");
+  std::vector<uint32_t> contains;
+  int lod = 0;
+  app.add_option("--contains", contains,
+                 "Only answer whether voxel X Y Z (voxel coordinates) is set, through a "
+                 "memory-mapped view: the file is not read whole")
+      ->expected(3)
+      ->type_name("X Y Z");
+  app.add_option("--lod", lod,
+                 "With --contains: ask at this level of detail (a cell of 2^LOD voxels per side "
+                 "is set when any voxel in it is); only the heights it needs are read")
+      ->check(CLI::Range(0, kMaxLevels));
   app.set_version_flag("--version", app::versionLine(program));
   if (const int rc = app::parseCommandLine(app, argc, argv); rc >= 0) return rc;
+  if (!contains.empty()) {
+    const int rc = query(program, path, contains, lod, json);
+    std::cout.flush();
+    return rc;
+  }
+  if (lod != 0) return app::fail(program, invalidArgument("--lod needs --contains"));
 
   Result<FileContents> file = readFile(path);
   if (!file) return app::fail(program, file.status());

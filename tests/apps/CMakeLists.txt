@@ -36,6 +36,16 @@ target_compile_definitions(lsvdag_interrupt_cli_tests PRIVATE
 add_dependencies(lsvdag_interrupt_cli_tests lsvdag-convert)
 gtest_discover_tests(lsvdag_interrupt_cli_tests TEST_PREFIX "apps." DISCOVERY_TIMEOUT 60)
 
+find_package(PNG REQUIRED)
+add_executable(lsvdag_render_cli_tests render_test.cpp)
+target_link_libraries(lsvdag_render_cli_tests PRIVATE lsvdag_test_support PNG::PNG GTest::gtest_main
+                      $<BUILD_INTERFACE:lsvdag_warnings>)
+target_compile_definitions(lsvdag_render_cli_tests PRIVATE
+                           LSVDAG_RENDER_EXE="$<TARGET_FILE:lsvdag-render>"
+                           LSVDAG_RENDER_GOLDEN="${PROJECT_SOURCE_DIR}/tests/data/render-golden-l4-64x48.png")
+add_dependencies(lsvdag_render_cli_tests lsvdag-render)
+gtest_discover_tests(lsvdag_render_cli_tests TEST_PREFIX "apps." DISCOVERY_TIMEOUT 60)
+
 # Unit tests of the progress-bar text; no app is run.
 add_executable(lsvdag_progress_format_tests progress_format_test.cpp)
 target_link_libraries(lsvdag_progress_format_tests PRIVATE lsvdag_app_support GTest::gtest_main

@@ -181,6 +181,46 @@ TEST(InfoApp, FailsOnBadFiles) {
   EXPECT_TRUE(contains(r.err, "/nonexistent.lsvdag: cannot open")) << r.err;
 }
 
+TEST(InfoApp, ContainsAnswersOnePointQuery) {
+  const std::string path = ::testing::TempDir() + "lsvdag-info-contains.lsvdag";
+  ASSERT_TRUE(writeFile(path, test::dagFromVoxels(5, {{1, 2, 3}, {30, 31, 17}}), {}).isOk());
+  struct Case {
+    std::vector<std::string> args;
+    std::string out;
+  };
+  for (const Case& c : std::vector<Case>{
+           {{"--contains", "1", "2", "3"}, "voxel (1, 2, 3): set\n"},
+           {{"--contains", "1", "2", "2"}, "voxel (1, 2, 2): empty\n"},
+           {{"--contains", "30", "31", "17"}, "voxel (30, 31, 17): set\n"},
+           {{"--contains", "0", "2", "2", "--lod", "1"}, "cell at lod 1 of (0, 2, 2): set\n"},
+           {{"--contains", "0", "0", "0", "--lod", "2"}, "cell at lod 2 of (0, 0, 0): set\n"},
+           {{"--contains", "0", "0", "4", "--lod", "2"}, "cell at lod 2 of (0, 0, 4): empty\n"},
+           {{"--contains", "0", "0", "0", "--lod", "5"}, "cell at lod 5 of (0, 0, 0): set\n"},
+           {{"--contains", "99", "0", "0"}, "voxel (99, 0, 0): empty\n"}}) {
+    std::vector<std::string> args{path};
+    args.insert(args.end(), c.args.begin(), c.args.end());
+    const AppRun r = run(kInfo, args);
+    EXPECT_EQ(r.exitCode, 0) << r.err;
+    EXPECT_EQ(r.out, c.out);
+  }
+  AppRun r = run(kInfo, {path, "--contains", "1", "2", "3", "--json"});
+  EXPECT_EQ(r.exitCode, 0) << r.err;
+  EXPECT_TRUE(JsonChecker(r.out).valid()) << r.out;
+  EXPECT_TRUE(contains(r.out, "\"contains\": true")) << r.out;
+  // A level of detail past the scene's levels, or without a query, is an error.
+  r = run(kInfo, {path, "--contains", "1", "2", "3", "--lod", "6"});
+  EXPECT_EQ(r.exitCode, 1);
+  EXPECT_FALSE(r.err.empty());
+  r = run(kInfo, {path, "--lod", "1"});
+  EXPECT_EQ(r.exitCode, 1);
+  EXPECT_TRUE(contains(r.err, "--lod needs --contains")) << r.err;
+  EXPECT_EQ(run(kInfo, {path, "--contains", "1", "2"}).exitCode, 2);
+  r = run(kInfo, {"/nonexistent.lsvdag", "--contains", "1", "2", "3"});
+  EXPECT_EQ(r.exitCode, 1);
+  EXPECT_TRUE(contains(r.err, "/nonexistent.lsvdag")) << r.err;
+  std::remove(path.c_str());
+}
+
 TEST(InfoApp, UsageErrorsExitWith2) {
   EXPECT_EQ(run(kInfo, {}).exitCode, 2);
   const AppRun r = run(kInfo, {kFew, "--no-such-flag"});
