@@ -28,18 +28,16 @@ import subprocess
 import sys
 import tempfile
 
-REPO = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+sys.dont_write_bytecode = True  # no __pycache__ in the source tree
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from bench_lossy import REPO, find_data, repo_path  # noqa: E402  (shared checks)
+
 DEFAULT_CONVERT = "build/release/apps/lsvdag-convert/lsvdag-convert"
 DEFAULT_RENDER = "build/release/apps/lsvdag-render/lsvdag-render"
 DEFAULT_DATA = "../shared/data"
 MODELS = ["bunny.obj", "dragon.ply"]
 STATS = re.compile(r"^rays (\d+)  seconds (\S+)  rays/s (\S+)$", re.M)
 CAMERA = re.compile(r"--eye (\S+ \S+ \S+) --target (\S+ \S+ \S+) --fov (\S+)")
-
-
-def repo_path(p):
-    """A path given relative to the repository root (absolute paths stay)."""
-    return p if os.path.isabs(p) else os.path.normpath(os.path.join(REPO, p))
 
 
 def find_binary(path, target, option):
@@ -51,13 +49,6 @@ def find_binary(path, target, option):
                  f"  cmake --build {REPO}/build/release --target {target}\n"
                  f"or pass {option} PATH.")
     return exe
-
-
-def find_data(path):
-    data = repo_path(path)
-    if not os.path.isdir(data):
-        sys.exit(f"error: data folder not found: {data} (pass --data)")
-    return data
 
 
 def run(cmd):

@@ -48,6 +48,23 @@ std::atomic<unsigned> tempCounter{0};
 
 std::string systemErrorText(int err) { return std::generic_category().message(err); }
 
+Result<int> openRegularFile(const std::string& path, uint64_t* size) {
+  const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+  if (fd < 0) return ioError(path + ": cannot open: " + systemErrorText(errno));
+  struct stat st;
+  if (::fstat(fd, &st) != 0) {
+    const int err = errno;
+    ::close(fd);
+    return ioError(path + ": cannot stat: " + systemErrorText(err));
+  }
+  if (S_ISDIR(st.st_mode) || !S_ISREG(st.st_mode)) {
+    ::close(fd);
+    return ioError(path + (S_ISDIR(st.st_mode) ? ": is a directory" : ": not a regular file"));
+  }
+  *size = static_cast<uint64_t>(st.st_size);
+  return fd;
+}
+
 Result<std::vector<uint8_t>> readWholeFile(const std::string& path, const char* what) {
   std::error_code ec;
   const std::filesystem::file_status st = std::filesystem::status(path, ec);

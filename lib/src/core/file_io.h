@@ -33,6 +33,11 @@ Status writeAllBytesAt(int fd, const uint8_t* data, size_t size, uint64_t offset
 /// the directory message ("mesh file", "file").
 Result<std::vector<uint8_t>> readWholeFile(const std::string& path, const char* what = "file");
 
+/// Opens `path` read-only (O_CLOEXEC) and sets `*size` to its length. Returns
+/// the descriptor, or kIoError naming the path when it cannot be opened or
+/// stat'ed, is a directory or is not a regular file.
+Result<int> openRegularFile(const std::string& path, uint64_t* size);
+
 /// The text of an errno value.
 std::string systemErrorText(int err);
 

@@ -85,23 +85,9 @@ Status MemorySource::view(uint64_t offset, uint64_t length, std::vector<uint8_t>
 }
 
 Result<std::unique_ptr<FileSource>> FileSource::open(const std::string& path) {
-  const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
-  if (fd < 0) return ioError(path + ": cannot open: " + detail::systemErrorText(errno));
-  struct stat st;
-  if (::fstat(fd, &st) != 0) {
-    const int err = errno;
-    ::close(fd);
-    return ioError(path + ": cannot stat: " + detail::systemErrorText(err));
-  }
-  if (S_ISDIR(st.st_mode)) {
-    ::close(fd);
-    return ioError(path + ": is a directory");
-  }
-  if (!S_ISREG(st.st_mode)) {
-    ::close(fd);
-    return ioError(path + ": not a regular file");
-  }
-  return std::unique_ptr<FileSource>(new FileSource(path, fd, static_cast<uint64_t>(st.st_size)));
+  uint64_t size = 0;
+  LSVDAG_ASSIGN_OR_RETURN(const int fd, detail::openRegularFile(path, &size));
+  return std::unique_ptr<FileSource>(new FileSource(path, fd, size));
 }
 
 FileSource::~FileSource() { ::close(fd_); }

@@ -529,24 +529,10 @@ Result<DagView> DagView::openFile(const std::string& path, const ViewOptions& op
     return invalidArgument(path + ": level of detail " + std::to_string(options.lod) +
                            " outside [0, " + std::to_string(kMaxLevels) + "]");
   }
-  const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
-  if (fd < 0) return ioError(path + ": cannot open: " + detail::systemErrorText(errno));
-  struct stat st;
-  if (::fstat(fd, &st) != 0) {
-    const int err = errno;
-    ::close(fd);
-    return ioError(path + ": cannot stat: " + detail::systemErrorText(err));
-  }
-  if (S_ISDIR(st.st_mode)) {
-    ::close(fd);
-    return ioError(path + ": is a directory");
-  }
-  if (!S_ISREG(st.st_mode)) {
-    ::close(fd);
-    return ioError(path + ": not a regular file");
-  }
+  uint64_t fileSize = 0;
+  LSVDAG_ASSIGN_OR_RETURN(const int fd, detail::openRegularFile(path, &fileSize));
   auto impl = std::make_unique<Impl>();
-  const size_t size = static_cast<size_t>(st.st_size);
+  const size_t size = static_cast<size_t>(fileSize);
   if (size > 0) {
     void* p = ::mmap(nullptr, size, PROT_READ, MAP_PRIVATE, fd, 0);
     if (p == MAP_FAILED) {
