@@ -1,9 +1,11 @@
-// Builds a small scene, writes it to memory, reads it back, and checks it.
+// Builds a small scene, writes it to memory, reads it back, and checks it,
+// also through a read-only view and one ray.
 #include <cstdio>
 
 #include "lsvdag/build.h"
 #include "lsvdag/format.h"
 #include "lsvdag/io/mesh_io.h"
+#include "lsvdag/view.h"
 
 int main() {
   std::vector<std::array<uint32_t, 3>> voxels{{0, 0, 0}, {5, 6, 7}, {31, 31, 31}};
@@ -15,8 +17,16 @@ int main() {
   if (!bytes) return std::fprintf(stderr, "%s\n", bytes.status().toString().c_str()), 1;
   auto back = lsvdag::decodeFile(bytes->data(), bytes->size());
   if (!back) return std::fprintf(stderr, "%s\n", back.status().toString().c_str()), 1;
+  auto view = lsvdag::DagView::fromEncoded(*bytes);
+  if (!view) return std::fprintf(stderr, "%s\n", view.status().toString().c_str()), 1;
+  lsvdag::Ray ray;
+  ray.origin = {5.5, 6.5, -3.0};
+  ray.direction = {0, 0, 1};
+  const lsvdag::RayHit hit = view->castRay(ray);
   const bool ok = lsvdag::voxelCount(back->dag) == 3 && lsvdag::contains(back->dag, 5, 6, 7) &&
-                  !lsvdag::contains(back->dag, 5, 6, 6) && lsvdag::io::isMeshPath("a.obj");
+                  !lsvdag::contains(back->dag, 5, 6, 6) && lsvdag::io::isMeshPath("a.obj") &&
+                  view->contains(5, 6, 7) && !view->contains(5, 6, 6) && hit.hit &&
+                  hit.cell[2] == 7 && hit.normal[2] == -1;
   std::printf("lsvdag consumer: %s (%zu bytes)\n", ok ? "ok" : "FAILED", bytes->size());
   return ok ? 0 : 1;
 }
