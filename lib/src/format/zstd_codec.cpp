@@ -40,6 +40,11 @@ Result<std::vector<uint8_t>> zstdCompress(const uint8_t* data, size_t size, int 
 
 bool zstdDecompress(const uint8_t* src, size_t srcSize, uint64_t rawLength,
                     std::vector<uint8_t>& out, std::string& why) {
+  return zstdDecompressPrefix(src, srcSize, rawLength, rawLength, out, why);
+}
+
+bool zstdDecompressPrefix(const uint8_t* src, size_t srcSize, uint64_t rawLength, uint64_t want,
+                          std::vector<uint8_t>& out, std::string& why) {
   out.clear();
   if (rawLength / kZstdMaxExpansion > srcSize) {
     why = "raw length " + std::to_string(rawLength) + " is more than " + std::to_string(srcSize) +
@@ -60,14 +65,17 @@ bool zstdDecompress(const uint8_t* src, size_t srcSize, uint64_t rawLength,
           " decoded bytes but the raw length is " + std::to_string(rawLength);
     return false;
   }
-  const size_t frameSize = ZSTD_findFrameCompressedSize(src, srcSize);
-  if (ZSTD_isError(frameSize)) {
-    why = std::string("zstd frame is damaged or truncated: ") + ZSTD_getErrorName(frameSize);
-    return false;
-  }
-  if (frameSize != srcSize) {
-    why = std::to_string(srcSize - frameSize) + " bytes follow the zstd frame";
-    return false;
+  const bool whole = want >= rawLength;
+  if (whole) {
+    const size_t frameSize = ZSTD_findFrameCompressedSize(src, srcSize);
+    if (ZSTD_isError(frameSize)) {
+      why = std::string("zstd frame is damaged or truncated: ") + ZSTD_getErrorName(frameSize);
+      return false;
+    }
+    if (frameSize != srcSize) {
+      why = std::to_string(srcSize - frameSize) + " bytes follow the zstd frame";
+      return false;
+    }
   }
   std::unique_ptr<ZSTD_DCtx, DCtxDeleter> dctx(ZSTD_createDCtx());
   if (!dctx ||
@@ -76,32 +84,39 @@ bool zstdDecompress(const uint8_t* src, size_t srcSize, uint64_t rawLength,
     return false;
   }
   // Grow the output as bytes are produced, never to the claimed length up
-  // front; one spare byte detects a frame that decodes to more.
-  const uint64_t limit = rawLength + 1;
+  // front; for the whole frame, one spare byte detects one that decodes to more.
+  const uint64_t limit = whole ? rawLength + 1 : want;
   uint64_t capacity =
       std::min<uint64_t>(limit, std::max<uint64_t>(uint64_t{1} << 20, uint64_t{srcSize} * 8));
   out.resize(static_cast<size_t>(capacity));
   ZSTD_inBuffer in{src, srcSize, 0};
   ZSTD_outBuffer ob{out.data(), out.size(), 0};
-  while (true) {
+  while (whole || ob.pos < want) {
     const size_t r = ZSTD_decompressStream(dctx.get(), &ob, &in);
     if (ZSTD_isError(r)) {
       why = std::string("zstd frame is damaged: ") + ZSTD_getErrorName(r);
       out.clear();
       return false;
     }
-    if (r == 0) break;  // frame complete
+    if (!whole && ob.pos >= want) break;
+    if (whole && r == 0) break;  // frame complete
     if (ob.pos == ob.size) {
       if (ob.size >= limit) break;  // more output than declared: caught below
       capacity = std::min<uint64_t>(limit, capacity * 2);
       out.resize(static_cast<size_t>(capacity));
       ob.dst = out.data();
       ob.size = out.size();
-    } else if (in.pos == in.size) {  // output not full, so zstd needs more input
-      why = "zstd frame ends early";
+    } else if (r == 0 || in.pos == in.size) {  // output not full, and no more to come
+      why = whole ? std::string("zstd frame ends early")
+                  : "zstd frame ends after " + std::to_string(ob.pos) +
+                        " decoded bytes, before the " + std::to_string(want) + " needed";
       out.clear();
       return false;
     }
+  }
+  if (!whole) {
+    out.resize(static_cast<size_t>(want));
+    return true;
   }
   if (ob.pos != rawLength) {
     why = "zstd frame decodes to " + std::string(ob.pos > rawLength ? "more than " : "") +

@@ -22,4 +22,10 @@ Result<std::vector<uint8_t>> zstdCompress(const uint8_t* data, size_t size, int 
 bool zstdDecompress(const uint8_t* src, size_t srcSize, uint64_t rawLength,
                     std::vector<uint8_t>& out, std::string& why);
 
+/// The first `want` bytes of such a frame (want <= rawLength), with the same
+/// checks of the frame header; decoding stops there, so the rest of the frame
+/// is not checked. With want == rawLength it is zstdDecompress().
+bool zstdDecompressPrefix(const uint8_t* src, size_t srcSize, uint64_t rawLength, uint64_t want,
+                          std::vector<uint8_t>& out, std::string& why);
+
 }  // namespace lsvdag::format

@@ -9,7 +9,6 @@
 #include <sys/mman.h>
 #include <sys/stat.h>
 #include <unistd.h>
-#include <zstd.h>
 
 #include <algorithm>
 #include <cerrno>
@@ -34,69 +33,6 @@ using detail::popcount64;
 using detail::popcount8;
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
-
-struct DCtxDeleter {
-  void operator()(ZSTD_DCtx* d) const { ZSTD_freeDCtx(d); }
-};
-
-// Decodes the first `want` bytes of the zstd frame of a NODE section of
-// `rawLength` bytes, with the decoder bounds of the spec (§5.3). The rest of
-// the frame is not decoded (and so not checked) when want < rawLength.
-Status decodeZstdPrefix(const uint8_t* src, size_t srcSize, uint64_t rawLength, uint64_t want,
-                        std::vector<uint8_t>& out, const std::string& name) {
-  const std::string where = name + ": NODE section (zstd): ";
-  std::string why;
-  if (want == rawLength) {
-    if (!format::zstdDecompress(src, srcSize, rawLength, out, why)) {
-      return corruptFile(where + why);
-    }
-    return Status::ok();
-  }
-  out.clear();
-  if (rawLength / format::kZstdMaxExpansion > srcSize) {
-    return corruptFile(where + "raw length " + std::to_string(rawLength) + " is more than " +
-                       std::to_string(srcSize) + " bytes of zstd can decode to");
-  }
-  const unsigned long long declared = ZSTD_getFrameContentSize(src, srcSize);
-  if (declared == ZSTD_CONTENTSIZE_ERROR) return corruptFile(where + "not a zstd frame");
-  if (declared == ZSTD_CONTENTSIZE_UNKNOWN) {
-    return corruptFile(where + "zstd frame does not state its decoded size");
-  }
-  if (declared != rawLength) {
-    return corruptFile(where + "zstd frame declares " + std::to_string(declared) +
-                       " decoded bytes but the raw length is " + std::to_string(rawLength));
-  }
-  std::unique_ptr<ZSTD_DCtx, DCtxDeleter> dctx(ZSTD_createDCtx());
-  if (!dctx || ZSTD_isError(ZSTD_DCtx_setParameter(dctx.get(), ZSTD_d_windowLogMax,
-                                                   format::kZstdWindowLogMax))) {
-    return internalError(where + "cannot create a zstd decompression context");
-  }
-  // Grow the output as bytes are produced, never to the claimed length up front.
-  uint64_t capacity =
-      std::min<uint64_t>(want, std::max<uint64_t>(uint64_t{1} << 20, uint64_t{srcSize} * 8));
-  out.resize(static_cast<size_t>(capacity));
-  ZSTD_inBuffer in{src, srcSize, 0};
-  ZSTD_outBuffer ob{out.data(), out.size(), 0};
-  while (ob.pos < want) {
-    const size_t r = ZSTD_decompressStream(dctx.get(), &ob, &in);
-    if (ZSTD_isError(r)) {
-      out.clear();
-      return corruptFile(where + "zstd frame is damaged: " + ZSTD_getErrorName(r));
-    }
-    if (ob.pos == ob.size && ob.pos < want) {
-      capacity = std::min<uint64_t>(want, capacity * 2);
-      out.resize(static_cast<size_t>(capacity));
-      ob.dst = out.data();
-      ob.size = out.size();
-    } else if (ob.pos < want && (r == 0 || in.pos == in.size)) {
-      out.clear();
-      return corruptFile(where + "zstd frame ends after " + std::to_string(ob.pos) +
-                         " decoded bytes, before the " + std::to_string(want) + " needed");
-    }
-  }
-  out.resize(static_cast<size_t>(want));
-  return Status::ok();
-}
 
 // The t-interval of the ray inside [lo, hi) along one axis.
 struct Slab {
@@ -236,9 +172,12 @@ Status detail::ViewNodes::init(const uint8_t* data, size_t size, const std::stri
     if (node->offset > size || node->storedLength > size - node->offset) {
       return corruptFile(name + ": NODE section outside the file");
     }
-    LSVDAG_RETURN_IF_ERROR(decodeZstdPrefix(data + node->offset,
-                                            static_cast<size_t>(node->storedLength),
-                                            node->rawLength, needBytes, decoded, name));
+    // Decoding stops after the heights served; the rest of the frame is not checked.
+    std::string why;
+    if (!format::zstdDecompressPrefix(data + node->offset, static_cast<size_t>(node->storedLength),
+                                      node->rawLength, needBytes, decoded, why)) {
+      return corruptFile(name + ": NODE section (zstd): " + why);
+    }
     words = decoded.data();
   } else {
     return unsupportedFormat(name + ": NODE section in unknown compression method " +
