@@ -405,10 +405,6 @@ uint64_t allowedVoxels(double fraction, uint64_t voxels) {
   return k;
 }
 
-}  // namespace
-
-namespace {
-
 // Both compressLossy()s: `owned`, when given, is `dag` itself, consumed by
 // the re-merge once nothing can fail any more.
 Result<LossyResult> compressLossyImpl(const Dag& dag, Dag* owned, const LossyOptions& options) {
