@@ -1,8 +1,6 @@
 // lsvdag-render: a picture of a .lsvdag scene by ray casting, written as PNG;
 // with --compare, the pixels where two scenes differ are drawn red.
-#include <fcntl.h>
 #include <png.h>
-#include <sys/stat.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -23,6 +21,7 @@
 
 #include "CLI/CLI.hpp"
 #include "app_support.h"
+#include "core/file_io.h"
 #include "lsvdag/format.h"
 #include "lsvdag/view.h"
 
@@ -221,37 +220,25 @@ std::string encodePng(std::FILE* file, const std::vector<uint8_t>& rgb, int widt
   return "";
 }
 
-// Writes the PNG to a temporary file next to `path` and renames it into
-// place; on failure nothing is left behind and an existing `path` is kept.
+// Writes the PNG through the library's atomic replacement (a temporary file
+// next to `path`, renamed into place): on failure nothing is left behind and
+// an existing `path` is kept.
 Status writePng(const std::string& path, const std::vector<uint8_t>& rgb, int width, int height) {
-  std::string tmp;
-  int fd = -1;
-  for (int attempt = 0; attempt < 100 && fd < 0; ++attempt) {
-    tmp = path + ".tmp." + std::to_string(::getpid()) + "." + std::to_string(attempt);
-    fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0666);
-    if (fd < 0 && errno != EEXIST) break;
-  }
-  if (fd < 0) return ioError(path + ": cannot create: " + std::strerror(errno));
-  std::FILE* file = ::fdopen(fd, "wb");
-  if (file == nullptr) {
-    const int err = errno;
-    ::close(fd);
-    std::remove(tmp.c_str());
-    return ioError(path + ": cannot open for writing: " + std::strerror(err));
-  }
-  std::string problem = encodePng(file, rgb, width, height);
-  if (std::fflush(file) != 0 && problem.empty()) problem = std::strerror(errno);
-  if (std::fclose(file) != 0 && problem.empty()) problem = std::strerror(errno);
-  if (!problem.empty()) {
-    std::remove(tmp.c_str());
-    return ioError(path + ": write failed: " + problem);
-  }
-  if (std::rename(tmp.c_str(), path.c_str()) != 0) {
-    const int err = errno;
-    std::remove(tmp.c_str());
-    return ioError(path + ": cannot rename the temporary file into place: " + std::strerror(err));
-  }
-  return Status::ok();
+  return detail::replaceFileAtomically(path, [&](int fd, const std::string&) -> Status {
+    // stdio for libpng on a descriptor of its own: the caller closes `fd`.
+    const int own = ::dup(fd);
+    std::FILE* file = own < 0 ? nullptr : ::fdopen(own, "wb");
+    if (file == nullptr) {
+      const int err = errno;
+      if (own >= 0) ::close(own);
+      return ioError(path + ": cannot open for writing: " + std::strerror(err));
+    }
+    std::string problem = encodePng(file, rgb, width, height);
+    if (std::fflush(file) != 0 && problem.empty()) problem = std::strerror(errno);
+    if (std::fclose(file) != 0 && problem.empty()) problem = std::strerror(errno);
+    if (!problem.empty()) return ioError(path + ": write failed: " + problem);
+    return Status::ok();
+  });
 }
 
 Result<DagView> openView(const std::string& path, int lod) {
