@@ -47,14 +47,20 @@ def repo_path(p):
     return p if os.path.isabs(p) else os.path.normpath(os.path.join(REPO, p))
 
 
-def find_convert(path):
-    convert = repo_path(path)
-    if not (os.path.isfile(convert) and os.access(convert, os.X_OK)):
-        sys.exit(f"error: converter binary not found or not executable: {convert}\n"
+def find_binary(path, target, option):
+    """The built executable `target` at `path` (relative to the repository), or exit."""
+    exe = repo_path(path)
+    if not (os.path.isfile(exe) and os.access(exe, os.X_OK)):
+        sys.exit(f"error: {target} binary not found or not executable: {exe}\n"
                  f"Build it first, e.g.\n"
                  f"  cmake -S {REPO} -B {REPO}/build/release -DCMAKE_BUILD_TYPE=Release\n"
-                 f"  cmake --build {REPO}/build/release --target lsvdag-convert\n"
-                 f"or pass --convert PATH.")
+                 f"  cmake --build {REPO}/build/release --target {target}\n"
+                 f"or pass {option} PATH.")
+    return exe
+
+
+def find_convert(path):
+    convert = find_binary(path, "lsvdag-convert", "--convert")
     if not os.access("/usr/bin/time", os.X_OK):
         sys.exit("error: /usr/bin/time is missing (Debian package 'time'); it measures peak RSS")
     return convert

@@ -30,7 +30,7 @@ import tempfile
 
 sys.dont_write_bytecode = True  # no __pycache__ in the source tree
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from bench_lossy import REPO, find_data, repo_path  # noqa: E402  (shared checks)
+from bench_lossy import find_binary, find_data  # noqa: E402  (shared checks)
 
 DEFAULT_CONVERT = "build/release/apps/lsvdag-convert/lsvdag-convert"
 DEFAULT_RENDER = "build/release/apps/lsvdag-render/lsvdag-render"
@@ -38,17 +38,6 @@ DEFAULT_DATA = "../shared/data"
 MODELS = ["bunny.obj", "dragon.ply"]
 STATS = re.compile(r"^rays (\d+)  seconds (\S+)  rays/s (\S+)$", re.M)
 CAMERA = re.compile(r"--eye (\S+ \S+ \S+) --target (\S+ \S+ \S+) --fov (\S+)")
-
-
-def find_binary(path, target, option):
-    exe = repo_path(path)
-    if not (os.path.isfile(exe) and os.access(exe, os.X_OK)):
-        sys.exit(f"error: {target} binary not found or not executable: {exe}\n"
-                 f"Build it first, e.g.\n"
-                 f"  cmake -S {REPO} -B {REPO}/build/release -DCMAKE_BUILD_TYPE=Release\n"
-                 f"  cmake --build {REPO}/build/release --target {target}\n"
-                 f"or pass {option} PATH.")
-    return exe
 
 
 def run(cmd):
