@@ -145,6 +145,13 @@ std::string formatProgress(const Progress& p, double phaseSeconds, double totalS
   return line;
 }
 
+std::string formatDouble(double v) {
+  char buf[40];
+  std::snprintf(buf, sizeof buf, "%.15g", v);
+  if (std::strtod(buf, nullptr) != v) std::snprintf(buf, sizeof buf, "%.17g", v);
+  return buf;
+}
+
 void returnLargeFreesPromptly() {
 #if defined(__GLIBC__)
   mallopt(M_MMAP_THRESHOLD, 256 * 1024);
@@ -309,11 +316,7 @@ JsonWriter& JsonWriter::value(double v) {
     out_ += "null";
     return *this;
   }
-  // Shortest of %.15g / %.17g that reads back as the same double.
-  char buf[40];
-  std::snprintf(buf, sizeof buf, "%.15g", v);
-  if (std::strtod(buf, nullptr) != v) std::snprintf(buf, sizeof buf, "%.17g", v);
-  out_ += buf;
+  out_ += formatDouble(v);
   return *this;
 }
 JsonWriter& JsonWriter::value(bool v) {

@@ -27,13 +27,6 @@ const char* compressionName(uint8_t c) {
   }
 }
 
-std::string number(double v) {
-  char buf[40];
-  std::snprintf(buf, sizeof buf, "%.15g", v);
-  if (std::strtod(buf, nullptr) != v) std::snprintf(buf, sizeof buf, "%.17g", v);
-  return buf;
-}
-
 // Metadata text as a JSON number when it is one (lossy figures are stored as text).
 bool asNumber(const Metadata& meta, const char* key, double& out) {
   const auto it = meta.find(key);
@@ -116,9 +109,10 @@ void printText(const std::string& path, const FileContents& file, const DagSizes
             << " bytes\n";
   std::cout << "  levels      " << info.levels << " (" << (1u << info.levels) << "^3 voxels)\n";
   std::cout << "  voxels      " << info.voxelCount << "\n";
-  std::cout << "  grid        origin (" << number(info.transform.origin[0]) << ", "
-            << number(info.transform.origin[1]) << ", " << number(info.transform.origin[2])
-            << "), voxel size " << number(info.transform.voxelSize) << "\n";
+  std::cout << "  grid        origin (" << app::formatDouble(info.transform.origin[0]) << ", "
+            << app::formatDouble(info.transform.origin[1]) << ", "
+            << app::formatDouble(info.transform.origin[2]) << "), voxel size "
+            << app::formatDouble(info.transform.voxelSize) << "\n";
   std::cout << "  nodes       " << info.totalNodes() << "\n";
   for (const LevelInfo& lv : info.heights) {
     std::cout << "    height " << (lv.height < 10 ? " " : "") << lv.height << "  " << lv.nodeCount
@@ -127,7 +121,7 @@ void printText(const std::string& path, const FileContents& file, const DagSizes
   std::cout << "  size        " << sizes.svdagBytes() << " bytes svdag (" << sizes.svdagWords
             << " words), " << sizes.paperBytes << " bytes in the paper's accounting\n";
   if (double error = 0; asNumber(file.metadata, kMetaError, error)) {
-    std::cout << "  lossy       exact error " << number(100.0 * error) << "%";
+    std::cout << "  lossy       exact error " << app::formatDouble(100.0 * error) << "%";
     const auto changed = file.metadata.find(kMetaLossyVoxelsChanged);
     const auto input = file.metadata.find(kMetaLossyVoxelsInput);
     if (changed != file.metadata.end() && input != file.metadata.end())

@@ -54,14 +54,9 @@ V3 cross(const V3& a, const V3& b) {
   return {a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]};
 }
 
-std::string number(double v) {
-  char buf[40];
-  std::snprintf(buf, sizeof buf, "%.15g", v);
-  if (std::strtod(buf, nullptr) != v) std::snprintf(buf, sizeof buf, "%.17g", v);
-  return buf;
+std::string vecText(const V3& v) {
+  return app::formatDouble(v[0]) + " " + app::formatDouble(v[1]) + " " + app::formatDouble(v[2]);
 }
-
-std::string vecText(const V3& v) { return number(v[0]) + " " + number(v[1]) + " " + number(v[2]); }
 
 bool allFinite(const std::vector<double>& v) {
   return std::all_of(v.begin(), v.end(), [](double x) { return std::isfinite(x); });
@@ -315,7 +310,7 @@ int main(int argc, char** argv) {
 
   if (!endsWithPng(o.output)) return usage(program, "output '" + o.output + "' must end in .png");
   if (!(o.fov > 0.0 && o.fov < 180.0))
-    return usage(program, "--fov " + number(o.fov) + " is outside (0, 180) degrees");
+    return usage(program, "--fov " + app::formatDouble(o.fov) + " is outside (0, 180) degrees");
   if (!allFinite(o.eye) || !allFinite(o.target))
     return usage(program, "--eye and --target must be finite");
   if (o.eye.size() == 3 && o.target.size() == 3 && o.eye == o.target)
@@ -403,7 +398,8 @@ int main(int argc, char** argv) {
   if (Status s = writePng(o.output, rgb, o.width, o.height); !s) return app::fail(program, s);
   if (!o.quiet) {
     std::cout << o.output << ": " << o.width << "x" << o.height << ", lod " << o.lod << ", --eye "
-              << vecText(eye) << " --target " << vecText(target) << " --fov " << number(o.fov);
+              << vecText(eye) << " --target " << vecText(target) << " --fov "
+              << app::formatDouble(o.fov);
     if (other) std::cout << ", " << changed << " of " << pixels << " pixels changed (red)";
     std::cout << "\n";
   }
