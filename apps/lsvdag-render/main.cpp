@@ -236,13 +236,6 @@ Status writePng(const std::string& path, const std::vector<uint8_t>& rgb, int wi
   });
 }
 
-Result<DagView> openView(const std::string& path, int lod) {
-  Result<DagView> view = DagView::openFile(path, ViewOptions{lod});
-  if (!view && view.status().message().rfind(path, 0) != 0)
-    return Status(view.status().code(), path + ": " + view.status().message());
-  return view;
-}
-
 struct Options {
   std::string input, output, compare;
   int width = 800, height = 600, lod = 0, threads = 0;
@@ -322,7 +315,7 @@ int main(int argc, char** argv) {
     return usage(program, "--lod " + std::to_string(o.lod) + " exceeds the " +
                               std::to_string(info->levels) + " levels of " + o.input);
   }
-  Result<DagView> view = openView(o.input, o.lod);
+  Result<DagView> view = DagView::openFile(o.input, ViewOptions{o.lod});
   if (!view) return app::fail(program, view.status());
   std::optional<DagView> other;
   if (!o.compare.empty()) {
@@ -334,7 +327,7 @@ int main(int argc, char** argv) {
                                        std::to_string(info->levels) + ", " + o.compare + " has " +
                                        std::to_string(otherInfo->levels)));
     }
-    Result<DagView> b = openView(o.compare, o.lod);
+    Result<DagView> b = DagView::openFile(o.compare, ViewOptions{o.lod});
     if (!b) return app::fail(program, b.status());
     other.emplace(std::move(*b));
   }
