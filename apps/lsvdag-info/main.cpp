@@ -79,13 +79,17 @@ void encodingSizesJson(app::JsonWriter& j, const Dag& dag) {
   if (const Result<uint64_t> alone = symmetryAloneBytes(dag)) {
     j.key("bytes_symmetry_alone").value(*alone);
   }
+  // The cross-level pass alone, every match taken, in svdag words.
+  if (const Result<uint64_t> alone = crossLevelAloneBytes(dag)) {
+    j.key("bytes_cross_level_alone").value(*alone);
+  }
 }
 
 void encodingSizesText(const Dag& dag) {
   std::cout << "  encodings  ";
   for (const auto& [e, bytes] : encodingSizes(dag))
     std::cout << " " << encodingName(e) << " " << bytes;
-  std::cout << " (bytes of node section and level table)\n";
+  std::cout << " (bytes of node section and level table, and XCRL for the -cross ones)\n";
 }
 
 std::string toJson(const std::string& path, const FileContents& file, const DagSizes& sizes) {

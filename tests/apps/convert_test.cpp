@@ -39,7 +39,7 @@ TEST(ConvertCli, HelpAndVersionExitZero) {
   AppRun version = runApp(kConvert, {"--version"});
   EXPECT_EQ(version.exitCode, 0);
   EXPECT_TRUE(has(version.out, "lsvdag-convert 0.1.0"));
-  EXPECT_TRUE(has(version.out, "format 1.1"));
+  EXPECT_TRUE(has(version.out, "format 1.2"));
 }
 
 TEST(ConvertCli, UsageErrorsExitTwoAndWriteNothing) {

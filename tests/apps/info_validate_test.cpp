@@ -236,7 +236,7 @@ TEST(InfoApp, HelpAndVersion) {
   r = run(kInfo, {"--version"});
   EXPECT_EQ(r.exitCode, 0);
   EXPECT_TRUE(contains(r.out, "lsvdag-info")) << r.out;
-  EXPECT_TRUE(contains(r.out, "format 1.1")) << r.out;
+  EXPECT_TRUE(contains(r.out, "format 1.2")) << r.out;
 }
 
 TEST(ValidateApp, ValidFilesExitWith0) {
@@ -284,7 +284,7 @@ TEST(ValidateApp, UnreadableFilesAndUsageErrorsExitWith2) {
   EXPECT_EQ(run(kValidate, {kFew, "--quick", "--full"}).exitCode, 2);
   r = run(kValidate, {"--version"});
   EXPECT_EQ(r.exitCode, 0);
-  EXPECT_TRUE(contains(r.out, "format 1.1")) << r.out;
+  EXPECT_TRUE(contains(r.out, "format 1.2")) << r.out;
   r = run(kValidate, {"--help"});
   EXPECT_EQ(r.exitCode, 0);
   EXPECT_TRUE(contains(r.out, "--quick")) << r.out;

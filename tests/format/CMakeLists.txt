@@ -13,7 +13,7 @@ set(LSVDAG_GOLDEN_DIR ${PROJECT_SOURCE_DIR}/format-spec/golden)
 
 add_executable(lsvdag_format_tests codec_test.cpp roundtrip_test.cpp golden_test.cpp
                                    compat_test.cpp reader_test.cpp writer_test.cpp encoding_test.cpp
-                                   compact_test.cpp)
+                                   compact_test.cpp cross_level_test.cpp)
 target_link_libraries(lsvdag_format_tests PRIVATE lsvdag_format_test_support lsvdag_test_support GTest::gtest_main
                                                   $<BUILD_INTERFACE:lsvdag_warnings>)
 target_compile_definitions(lsvdag_format_tests PRIVATE LSVDAG_GOLDEN_DIR="${LSVDAG_GOLDEN_DIR}")

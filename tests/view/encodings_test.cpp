@@ -6,12 +6,14 @@
 // sit in buffers of exactly the file's size).
 #include <gtest/gtest.h>
 
+#include <set>
 #include <string>
 #include <vector>
 
 #include "lsvdag/encoding.h"
 #include "lsvdag/format.h"
 #include "lsvdag/view.h"
+#include "support/raw_file.h"
 #include "support/test_support.h"
 #include "view/view_reference.h"
 
@@ -78,6 +80,41 @@ TEST(ViewEncodings, EveryEncodingAnswersAsTheSvdagView) {
   }
 }
 
+TEST(ViewEncodings, CrossLevelFilesAnswerAsTheSvdagView) {
+  // Scenes made of nodes that are the tops of others, so that the files hold
+  // cross-level pointers (and, for the fractal, empty heights), traversed
+  // truncated, leaves made from interior nodes.
+  const std::vector<ViewScene> scenes = {testing::selfSimilarViewScene(5, 7, 0),
+                                         testing::selfSimilarViewScene(6, 7, 21),
+                                         testing::selfSimilarViewScene(0, 6, 0, true)};
+  for (size_t k = 0; k < scenes.size(); ++k) {
+    SCOPED_TRACE("scene " + std::to_string(k));
+    const ViewScene& scene = scenes[k];
+    auto reference = DagView::fromDag(scene.dag);
+    ASSERT_TRUE(reference);
+    for (NodeEncoding e : {NodeEncoding::kCompactCross, NodeEncoding::kSymmetricCross}) {
+      for (SectionCompression c : {SectionCompression::kRaw, SectionCompression::kZstd}) {
+        SCOPED_TRACE(std::string(encodingName(e)) +
+                     (c == SectionCompression::kZstd ? " zstd" : ""));
+        const std::vector<uint8_t> bytes = encoded(scene.dag, e, c);
+        auto info = decodeFileInfo(bytes.data(), bytes.size());
+        ASSERT_TRUE(info);
+        const SectionInfo* x = info->section("XCRL");
+        ASSERT_NE(x, nullptr);
+        if (e == NodeEncoding::kSymmetricCross || k != 1) {
+          EXPECT_GT(x->rawLength, 8u + 4u * static_cast<uint64_t>(scene.levels - 2))
+              << "no cross-level entries";
+        }
+        for (int lod = 0; lod <= scene.levels; ++lod) {
+          auto view = DagView::fromEncoded(bytes, ViewOptions{lod});
+          ASSERT_TRUE(view) << view.status().toString();
+          compareViews(*reference, *view, scene, lod, 11 * k + lod);
+        }
+      }
+    }
+  }
+}
+
 TEST(ViewEncodings, TheCoarseLodsReadAPrefixOfTheCompactSection) {
   const ViewScene scene = testing::randomViewScene(41, 7);
   const std::vector<uint8_t> bytes =
@@ -104,9 +141,12 @@ TEST(ViewEncodings, TheCoarseLodsReadAPrefixOfTheCompactSection) {
 }
 
 TEST(ViewEncodings, DamagedCompactFilesGiveWrongAnswersNeverBadReads) {
-  for (NodeEncoding e : {NodeEncoding::kCompact, NodeEncoding::kSymmetric}) {
+  for (NodeEncoding e : {NodeEncoding::kCompact, NodeEncoding::kSymmetric,
+                         NodeEncoding::kCompactCross, NodeEncoding::kSymmetricCross}) {
     SCOPED_TRACE(encodingName(e));
-    const ViewScene scene = testing::randomViewScene(77, 6);
+    const bool cross = e == NodeEncoding::kCompactCross || e == NodeEncoding::kSymmetricCross;
+    const ViewScene scene =
+        cross ? testing::selfSimilarViewScene(77, 6, 13) : testing::randomViewScene(77, 6);
     const std::vector<uint8_t> bytes = encoded(scene.dag, e, SectionCompression::kRaw);
     auto info = decodeFileInfo(bytes.data(), bytes.size());
     ASSERT_TRUE(info);
@@ -136,6 +176,55 @@ TEST(ViewEncodings, DamagedCompactFilesGiveWrongAnswersNeverBadReads) {
       for (const Ray& r : testing::randomRays(rng, scene, 30)) (void)view->castRay(r);
     }
     EXPECT_GT(opened, 100);
+  }
+}
+
+TEST(ViewEncodings, HostileCrossLevelEntriesGiveWrongAnswersNeverBadReads) {
+  // Entries anywhere (each height's still ascending, so the file opens):
+  // pointers through them land anywhere in a height, or past its end.
+  for (NodeEncoding e : {NodeEncoding::kCompactCross, NodeEncoding::kSymmetricCross}) {
+    SCOPED_TRACE(encodingName(e));
+    const ViewScene scene = testing::selfSimilarViewScene(9, 6, 5);
+    const std::vector<uint8_t> bytes = encoded(scene.dag, e, SectionCompression::kRaw);
+    const test::RawFile raw = test::parseRaw(bytes);
+    const std::vector<uint8_t> xcrl = test::payloadOf(raw.sections[raw.indexOf("XCRL")]);
+    const uint32_t heights = test::getLE32(xcrl, 0);
+    Rng rng(17);
+    int opened = 0;
+    for (int trial = 0; trial < 200; ++trial) {
+      std::vector<uint8_t> x = xcrl;
+      size_t at = 8 + 4 * size_t{heights};
+      for (uint32_t k = 0; k < heights; ++k) {
+        const uint32_t n = test::getLE32(x, 8 + 4 * k);
+        std::set<uint32_t> values;
+        while (values.size() < n) {
+          values.insert(trial % 2 == 0 ? rng.below(64) : rng.below(1u << 20));
+        }
+        for (uint32_t v : values) {
+          test::putLE32(x, at, v);
+          at += 4;
+        }
+      }
+      test::RawFile damaged = raw;
+      test::setRawPayload(damaged.sections[damaged.indexOf("XCRL")], x);
+      const std::vector<uint8_t> b = test::assembleRaw(damaged);
+      auto view = DagView::fromEncoded(b);
+      if (!view) {
+        EXPECT_EQ(view.status().code(), StatusCode::kCorruptFile) << view.status().toString();
+        continue;
+      }
+      ++opened;
+      const uint32_t side = 1u << scene.levels;
+      for (int i = 0; i < 50; ++i) {
+        (void)view->contains(rng.below(side), rng.below(side), rng.below(side),
+                             static_cast<int>(rng.below(3)));
+      }
+      (void)view->countInBox({0, 0, 0}, {side, side, side});
+      for (const Ray& r : testing::randomRays(rng, scene, 30)) (void)view->castRay(r);
+      // The whole-file decoder rejects what the view reads without checking.
+      EXPECT_FALSE(decodeFile(b.data(), b.size()));
+    }
+    EXPECT_GT(opened, 150);
   }
 }
 

@@ -5,6 +5,8 @@
 #include <limits>
 #include <set>
 
+#include "core/node_transform.h"
+
 namespace lsvdag::testing {
 
 ViewScene randomViewScene(uint64_t seed, int levels) {
@@ -54,6 +56,36 @@ ViewScene randomViewScene(uint64_t seed, int levels) {
   ViewScene scene;
   scene.levels = levels;
   for (uint64_t c : codes) scene.voxels.push_back(unmorton(c));
+  scene.dag = buildFromVoxels(levels, scene.voxels);
+  return scene;
+}
+
+ViewScene selfSimilarViewScene(uint64_t seed, int levels, int transform, bool fractal) {
+  ViewScene scene;
+  scene.levels = levels;
+  const uint32_t n = 1u << levels;
+  if (fractal) {
+    for (uint32_t z = 0; z < n; ++z)
+      for (uint32_t y = 0; y < n; ++y)
+        for (uint32_t x = 0; x < n; ++x)
+          if ((x & y & z) == 0) scene.voxels.push_back({x, y, z});
+  } else {
+    const ViewScene part = randomViewScene(seed, levels - 1);
+    const uint32_t half = n / 2, quarter = n / 4;
+    const detail::NodeTransform t = detail::NodeTransform::fromIndex(transform);
+    std::set<uint64_t> codes;
+    for (const Voxel& v : part.voxels) {
+      codes.insert(morton(v[0], v[1], v[2]));
+      const Voxel c{v[0] >> 1, v[1] >> 1, v[2] >> 1};
+      Voxel m{};
+      for (int a = 0; a < 3; ++a) {
+        const uint32_t q = c[static_cast<size_t>(t.sourceAxis(a))];
+        m[static_cast<size_t>(a)] = t.reflects(a) ? quarter - 1 - q : q;
+      }
+      codes.insert(morton(half + m[0], half + m[1], half + m[2]));
+    }
+    for (uint64_t c : codes) scene.voxels.push_back(unmorton(c));
+  }
   scene.dag = buildFromVoxels(levels, scene.voxels);
   return scene;
 }

@@ -23,6 +23,12 @@ struct ViewScene {
 /// shells, scattered voxels and a copied region (so subtrees are shared).
 ViewScene randomViewScene(uint64_t seed, int levels);
 
+/// A scene whose nodes are the tops of others, for cross-level merging: a
+/// random scene of levels - 1 in octant 0 and, in the first octant of
+/// octant 7, the same at half the resolution with the symmetry `transform`
+/// (a NodeTransform index) applied; with `fractal`, (x & y & z) == 0.
+ViewScene selfSimilarViewScene(uint64_t seed, int levels, int transform, bool fractal = false);
+
 /// The scene at level of detail `lod` as a dense grid of 2^(levels - lod)
 /// cells per side; a cell is solid when any voxel inside it is set.
 class PooledGrid {

@@ -32,13 +32,22 @@ enum class NodeEncoding : uint8_t {
   /// symmetries of the cube are stored once, pointers carry the symmetry,
   /// then pointer compression as kCompact.
   kSymmetric = 2,
+  /// kCompact after cross-level merging (XNOD + XLVL + XCRL, format 1.2): a
+  /// subtree equal to the top of a subtree of a greater height is stored
+  /// once, and pointers to it reach the greater one through XCRL.
+  kCompactCross = 3,
+  /// kSymmetric after cross-level merging (the top of a subtree up to a
+  /// symmetry), then the pointer compression.
+  kSymmetricCross = 4,
 };
 
 /// Every encoding, in the order tools list them.
 constexpr NodeEncoding kNodeEncodings[] = {NodeEncoding::kSvdag, NodeEncoding::kCompact,
-                                           NodeEncoding::kSymmetric};
+                                           NodeEncoding::kSymmetric, NodeEncoding::kCompactCross,
+                                           NodeEncoding::kSymmetricCross};
 
-/// "svdag", "compact", "symmetric": the names lsvdag-convert --encoding takes.
+/// "svdag", "compact", "symmetric", "compact-cross", "symmetric-cross": the
+/// names lsvdag-convert --encoding takes.
 LSVDAG_API const char* encodingName(NodeEncoding encoding);
 /// The encoding with `name`; false when there is none.
 LSVDAG_API bool parseEncoding(const std::string& name, NodeEncoding* encoding);
@@ -78,8 +87,8 @@ LSVDAG_API SvdagEncodingSize svdagEncodingSize(const Dag& dag);
 LSVDAG_API uint64_t paperToolBytes(const Dag& dag);
 
 /// The bytes `dag` takes in `encoding`: its node section plus its level
-/// table, without writing a file (bytes_by_encoding in lsvdag-info --json).
-/// The Dag is taken in canonical form (reduced when it is not), as a file
+/// table (plus XCRL for the cross variants), without writing a file (bytes_by_encoding in
+/// lsvdag-info --json). The Dag is taken in canonical form (reduced when it is not), as a file
 /// would hold it. Runs the encoding's passes (the symmetry search for
 /// kSymmetric) on `threads` threads (0: all cores); the result does not
 /// depend on the count. Fails with kInvalidArgument for an empty or
@@ -94,6 +103,14 @@ LSVDAG_API Result<uint64_t> encodedBytes(const Dag& dag, NodeEncoding encoding, 
 /// USSVDAG does with its reflections). An accounting figure, not an encoding
 /// a file holds. Fails as encodedBytes(). Part of lsvdag::lsvdag.
 LSVDAG_API Result<uint64_t> symmetryAloneBytes(const Dag& dag, int threads = 0);
+
+/// The cross-level pass alone, without symmetry or pointer compression: the
+/// bytes of the svdag layout (as symmetryAloneBytes() counts it) of `dag`
+/// merged across heights exactly (the kCompactCross merge), each pointer a
+/// word wherever its target is, as the paper tool's `-c` counts it. An
+/// accounting figure, not an encoding a file holds. Fails as encodedBytes().
+/// Part of lsvdag::lsvdag.
+LSVDAG_API Result<uint64_t> crossLevelAloneBytes(const Dag& dag, int threads = 0);
 
 /// Both accountings, as lsvdag-info and lsvdag-convert --stats-json print them.
 struct DagSizes {

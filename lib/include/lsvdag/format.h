@@ -57,8 +57,9 @@ constexpr bool operator>=(FormatVersion a, FormatVersion b) { return !(a < b); }
 
 /// The newest version this library writes; it reads every 1.x file. A file
 /// is written in the oldest version that has the features it uses: a file in
-/// the svdag encoding is a 1.0 file, one in a compact encoding 1.1.
-constexpr FormatVersion kFormatVersion{1, 1};
+/// the svdag encoding is a 1.0 file, one in a compact encoding 1.1, one
+/// merged across levels 1.2.
+constexpr FormatVersion kFormatVersion{1, 2};
 
 /// The first format version with each feature. When a later version adds a
 /// feature, readers test a file's version against its constant, never against
@@ -70,6 +71,7 @@ constexpr FormatVersion kFormatFeatureLevelTable{1, 0};    // LVLS
 constexpr FormatVersion kFormatFeatureSvdagNodes{1, 0};    // NODE in the svdag layout
 constexpr FormatVersion kFormatFeatureMetadata{1, 0};      // META
 constexpr FormatVersion kFormatFeatureCompactNodes{1, 1};  // XNOD + XLVL (compact encodings)
+constexpr FormatVersion kFormatFeatureCrossLevel{1, 2};    // XCRL (cross-level merging)
 
 /// "1.0" style text of a version.
 LSVDAG_API std::string formatVersionString(FormatVersion version);

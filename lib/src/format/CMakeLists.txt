@@ -5,6 +5,6 @@
 target_sources(lsvdag_format PRIVATE decoder.cpp container_decoder.cpp section_decoder.cpp
                                      reader.cpp zstd_codec.cpp encoding.cpp
                                      svdag/decoder.cpp svdag/size.cpp
-                                     compact/symmetry.cpp compact/expand.cpp
+                                     compact/symmetry.cpp compact/cross_level.cpp compact/expand.cpp
                                      compact/encoder.cpp compact/decoder.cpp)
 target_sources(lsvdag_format_write PRIVATE container.cpp encoder.cpp svdag/encoder.cpp)

@@ -155,7 +155,8 @@ Status FileDecoder::decodeHeader() {
     }
     s.known = s.tag == kTagGrid || s.tag == kTagLevels || s.tag == kTagNodes || s.tag == kTagMeta ||
               (info_.version >= kFormatFeatureCompactNodes &&
-               (s.tag == compact::kTagNodes || s.tag == compact::kTagLevels));
+               (s.tag == compact::kTagNodes || s.tag == compact::kTagLevels)) ||
+              (info_.version >= kFormatFeatureCrossLevel && s.tag == compact::kTagCross);
     if (!s.known && s.required) {
       return unsupported("unknown required section '" + s.tag + "' " + where() +
                          ": the file needs a newer reader");
@@ -216,6 +217,11 @@ Status FileDecoder::decodeHeader() {
   }
   levels_ = findSection(levelsTag);
   nodes_ = findSection(nodesTag);
+  cross_ = findSection(compact::kTagCross);
+  if (cross_ >= 0 && !compact) {
+    return corrupt(std::string("section '") + compact::kTagCross +
+                   "' (cross-level entries) in a file without XNOD/XLVL");
+  }
   info_.encoding = compact ? NodeEncoding::kCompact : NodeEncoding::kSvdag;
   verified_.assign(info_.sections.size(), false);
   return Status::ok();

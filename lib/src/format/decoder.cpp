@@ -85,11 +85,21 @@ Status FileDecoder::decodeNodes(Dag& dag) {
   } else {
     compact::RefDag ref;
     bool transforms = false;
+    compact::CrossEntries entries;
+    const compact::CrossEntries* cross = nullptr;
+    const size_t ci = static_cast<size_t>(std::max(cross_, 0));
+    auto crossAt = [&](uint64_t b) { return at(ci, b); };
+    if (cross_ >= 0) {
+      const Status st =
+          compact::checkCross(crossBytes_.data, crossBytes_.size, info_.levels, crossAt, &entries);
+      if (!st.isOk()) return corrupt(st.message());
+      cross = &entries;
+    }
     const Status st = compact::decodeNodes(
-        p.data, info_.levels, info_.heights, [&](uint64_t b) { return at(ni, b); }, ref,
-        &transforms);
+        p.data, info_.levels, info_.heights, [&](uint64_t b) { return at(ni, b); }, cross, crossAt,
+        ref, &transforms);
     if (!st.isOk()) return corrupt(st.message());
-    if (transforms != (info_.encoding == NodeEncoding::kSymmetric)) {
+    if (transforms != compact::hasTransforms(info_.encoding)) {
       return corrupt(std::string("XNOD section: the radix of its heights ") +
                      (transforms ? "carries" : "does not carry") +
                      " transforms, but the XLVL flags say the opposite");
@@ -114,7 +124,7 @@ Status FileDecoder::decodeNodes(Dag& dag) {
     }
     counts.swap(up);
   }
-  const uint64_t voxels = counts[0];
+  const uint64_t voxels = counts.empty() ? 0 : counts[0];
   if (voxels != info_.voxelCount) {
     return corrupt("GRID section: voxel count " + num(info_.voxelCount) + " " +
                    at(static_cast<size_t>(grid_), kGridVoxelCountAt) + " does not match the " +
@@ -129,9 +139,25 @@ Status FileDecoder::decodeNodes(Dag& dag) {
 
 Status FileDecoder::checkCompactCanonical(const Dag& dag) const {
   const size_t ni = static_cast<size_t>(nodes_);
-  const bool transforms = info_.encoding == NodeEncoding::kSymmetric;
-  Result<compact::EncodedNodes> again = compact::encodeNodes(dag, transforms, 0);
+  Result<compact::EncodedNodes> again = compact::encodeNodes(dag, info_.encoding, 0);
   if (!again) return corrupt("XNOD section: " + again.status().message());
+  if (cross_ >= 0) {
+    const std::vector<uint8_t>& c = again->cross;
+    const size_t ci = static_cast<size_t>(cross_);
+    const uint64_t n = std::min<uint64_t>(c.size(), crossBytes_.size);
+    for (uint64_t i = 0; i < n; ++i) {
+      if (c[static_cast<size_t>(i)] != crossBytes_.data[i]) {
+        return corrupt("XCRL section: not in canonical form: byte " + at(ci, i) +
+                       " differs from the canonical encoding of the same voxels (" +
+                       hexShortText(crossBytes_.data[i]) + ", expected " +
+                       hexShortText(c[static_cast<size_t>(i)]) + ")");
+      }
+    }
+    if (c.size() != crossBytes_.size) {
+      return corrupt("XCRL section: not in canonical form: " + num(crossBytes_.size) +
+                     " bytes, the canonical encoding of the same voxels has " + num(c.size()));
+    }
+  }
   const Payload& p = compactNodes_;
   const std::vector<uint8_t>& b = again->bytes;
   const uint64_t n = std::min<uint64_t>(b.size(), p.size);

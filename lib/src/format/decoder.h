@@ -66,9 +66,10 @@ class FileDecoder {
   const ByteSource& src_;
   FileInfo info_;
   uint32_t headerSize_ = 0;
-  int grid_ = -1, levels_ = -1, nodes_ = -1, meta_ = -1;
+  int grid_ = -1, levels_ = -1, nodes_ = -1, meta_ = -1, cross_ = -1;
   std::vector<bool> verified_;  // per section: checksum checked
   Payload compactNodes_;        // XNOD's bytes, once decodeNodes() has read them
+  Payload crossBytes_;          // XCRL's bytes, once decodeInfo() has read them
 };
 
 /// Message text shared by the decoder's files.

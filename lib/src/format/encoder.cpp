@@ -46,8 +46,7 @@ Status checkOptions(const WriteOptions& options) {
     return invalidArgument("write options: unknown node compression " +
                            std::to_string(static_cast<int>(options.nodeCompression)));
   }
-  if (options.encoding != NodeEncoding::kSvdag && options.encoding != NodeEncoding::kCompact &&
-      options.encoding != NodeEncoding::kSymmetric) {
+  if (std::string(encodingName(options.encoding)) == "unknown") {
     return invalidArgument("write options: unknown node encoding " +
                            std::to_string(static_cast<int>(options.encoding)));
   }
@@ -145,7 +144,9 @@ struct Prepared {
 
   // The oldest version with the features the file uses.
   FormatVersion version() const {
-    return encoding == NodeEncoding::kSvdag ? kFormatFeatureSvdagNodes : kFormatFeatureCompactNodes;
+    if (encoding == NodeEncoding::kSvdag) return kFormatFeatureSvdagNodes;
+    return detail::compact::hasCrossLevel(encoding) ? kFormatFeatureCrossLevel
+                                                    : kFormatFeatureCompactNodes;
   }
   const char* nodeTag() const {
     return encoding == NodeEncoding::kSvdag ? detail::kTagNodes : detail::compact::kTagNodes;
@@ -177,18 +178,22 @@ Status prepare(const Dag& input, const Metadata& metadata, const WriteOptions& o
     LSVDAG_ASSIGN_OR_RETURN(p.table, detail::svdag::encodableLevelTable(*p.dag));
     p.sections.push_back(rawSection(detail::kTagLevels, true, encodeLevels(p.table)));
   } else {
-    const bool transforms = p.encoding == NodeEncoding::kSymmetric;
+    const bool transforms = detail::compact::hasTransforms(p.encoding);
     if (owned != nullptr) {
       LSVDAG_ASSIGN_OR_RETURN(p.compact, detail::compact::encodeNodes(std::move(p.reduced),
-                                                                      transforms, options.threads));
+                                                                      p.encoding, options.threads));
       p.dag = nullptr;  // freed: the compact bytes are all that is needed now
     } else {
       LSVDAG_ASSIGN_OR_RETURN(p.compact,
-                              detail::compact::encodeNodes(*p.dag, transforms, options.threads));
+                              detail::compact::encodeNodes(*p.dag, p.encoding, options.threads));
     }
     p.sections.push_back(rawSection(
         detail::compact::kTagLevels, true,
         encodeLevels(p.compact.table, transforms ? detail::compact::kLevelsFlagTransforms : 0u)));
+    if (detail::compact::hasCrossLevel(p.encoding)) {
+      p.sections.push_back(
+          rawSection(detail::compact::kTagCross, true, std::move(p.compact.cross)));
+    }
   }
   if (!metadata.empty()) {
     p.sections.push_back(rawSection(detail::kTagMeta, false, encodeMeta(metadata)));

@@ -4,6 +4,7 @@
 #include <string>
 
 #include "dag/canonical.h"
+#include "format/compact/cross_level.h"
 #include "format/compact/encoder.h"
 #include "format/compact/symmetry.h"
 #include "format/layout.h"
@@ -34,6 +35,10 @@ const char* encodingName(NodeEncoding encoding) {
       return "compact";
     case NodeEncoding::kSymmetric:
       return "symmetric";
+    case NodeEncoding::kCompactCross:
+      return "compact-cross";
+    case NodeEncoding::kSymmetricCross:
+      return "symmetric-cross";
   }
   return "unknown";
 }
@@ -78,19 +83,30 @@ Result<uint64_t> symmetryAloneBytes(const Dag& input, int threads) {
   return 4 * words + levelTableBytes(dag->levels);
 }
 
+Result<uint64_t> crossLevelAloneBytes(const Dag& input, int threads) {
+  Dag reduced;
+  LSVDAG_ASSIGN_OR_RETURN(const Dag* dag, sizable(input, "crossLevelAloneBytes", reduced));
+  detail::compact::RefDag ref = detail::compact::refDagOf(*dag);
+  detail::compact::mergeAcrossLevels(ref, false, threads, /*everyMatch=*/true);
+  uint64_t words = 2 * uint64_t{ref.nodeCount(kLeafHeight)};
+  for (int h = kLeafHeight + 1; h <= ref.levels; ++h) {
+    words += ref.nodeCount(h) + ref.level(h).children.size();
+  }
+  return 4 * words + levelTableBytes(dag->levels);
+}
+
 Result<uint64_t> encodedBytes(const Dag& input, NodeEncoding encoding, int threads) {
   Dag reduced;
   LSVDAG_ASSIGN_OR_RETURN(const Dag* dag, sizable(input, "encodedBytes", reduced));
   const uint64_t table = levelTableBytes(dag->levels);
   if (encoding == NodeEncoding::kSvdag) return svdagEncodingSize(*dag).bytes() + table;
-  if (encoding != NodeEncoding::kCompact && encoding != NodeEncoding::kSymmetric) {
+  if (std::string(encodingName(encoding)) == "unknown") {
     return invalidArgument("encodedBytes: unknown encoding " +
                            std::to_string(static_cast<int>(encoding)));
   }
-  const bool transforms = encoding == NodeEncoding::kSymmetric;
   LSVDAG_ASSIGN_OR_RETURN(detail::compact::EncodedNodes nodes,
-                          detail::compact::encodeNodes(*dag, transforms, threads));
-  return nodes.bytes.size() + table;
+                          detail::compact::encodeNodes(*dag, encoding, threads));
+  return nodes.bytes.size() + table + nodes.cross.size();
 }
 
 }  // namespace lsvdag

@@ -5,6 +5,8 @@
 
 #include "core/endian.h"
 #include "core/text.h"
+#include "format/compact/decoder.h"
+#include "format/compact/encoder.h"
 #include "format/compact/layout.h"
 #include "format/decoder.h"
 #include "format/layout.h"
@@ -47,6 +49,16 @@ Status FileDecoder::decodeInfo() {
     Payload p;
     LSVDAG_RETURN_IF_ERROR(loadSection(static_cast<size_t>(levels_), p));
     LSVDAG_RETURN_IF_ERROR(decodeLevels(p));
+  }
+  if (cross_ >= 0) {
+    // Small: read and its layout checked with the level table.
+    const size_t ci = static_cast<size_t>(cross_);
+    LSVDAG_RETURN_IF_ERROR(loadSection(ci, crossBytes_));
+    compact::CrossEntries entries;
+    const Status st = compact::checkCross(
+        crossBytes_.data, crossBytes_.size, info_.levels, [&](uint64_t b) { return at(ci, b); },
+        &entries);
+    if (!st.isOk()) return corrupt(st.message());
   }
   if (meta_ >= 0) {
     const SectionInfo& m = info_.sections[static_cast<size_t>(meta_)];
@@ -125,8 +137,8 @@ Status FileDecoder::decodeLevels(const Payload& p) {
                    (compactNodes ? " has reserved bits set" : " is not zero"));
   }
   if (compactNodes) {
-    info_.encoding = (reserved & compact::kLevelsFlagTransforms) != 0 ? NodeEncoding::kSymmetric
-                                                                      : NodeEncoding::kCompact;
+    info_.encoding =
+        compact::compactEncoding((reserved & compact::kLevelsFlagTransforms) != 0, cross_ >= 0);
   }
   info_.heights.clear();
   uint64_t words = 0;
@@ -145,7 +157,9 @@ Status FileDecoder::decodeLevels(const Payload& p) {
     lv.wordOffset = loadLE64(row + kRowWordOffsetAt);
     lv.wordCount = loadLE64(row + kRowWordCountAt);
     const std::string hn = "height " + num(height);
-    if (lv.nodeCount == 0) {
+    // Merged across levels, a height below the root may be empty: every
+    // pointer that reached it goes to a greater height.
+    if (lv.nodeCount == 0 && (cross_ < 0 || r == 0)) {
       return corrupt(lt + " section: node count 0 for " + hn + " " +
                      at(li, rowAt + kRowNodeCountAt) +
                      " (every height of a non-empty scene has nodes)");

@@ -4,6 +4,8 @@
 
 #include <algorithm>
 
+#include "format/compact/decoder.h"
+#include "format/compact/encoder.h"
 #include "format/compact/layout.h"
 #include "format/layout.h"
 #include "format/zstd_codec.h"
@@ -91,7 +93,7 @@ Status FileNodes::init(const uint8_t* data, size_t size, const std::string& name
       if (e - b < compact::kHeadSize) return corruptFile(where + " is shorter than its head");
       const compact::Head head = compact::Head::read(nodes.words + b);
       const uint8_t wantRadix =
-          encoding == NodeEncoding::kSymmetric ? compact::kRadixTransforms : compact::kRadixPlain;
+          compact::hasTransforms(encoding) ? compact::kRadixTransforms : compact::kRadixPlain;
       if (head.radix != wantRadix || !head.widthsValid() || !head.tableFits(e - b)) {
         return corruptFile(where + ": bad head (radix, pointer widths or table count)");
       }
@@ -100,6 +102,30 @@ Status FileNodes::init(const uint8_t* data, size_t size, const std::string& name
       compactNodes.tableCount[hs] = head.tableCount;
       compactNodes.table[hs] = b + compact::kHeadSize;
       compactNodes.base[hs] = b + head.nodesAt();
+    }
+    if (const SectionInfo* x = info.section(compact::kTagCross)) {
+      // Cross-level entries: small, read whole (decodeFileInfo() checked
+      // the section's checksum and layout).
+      if (x->offset > size || x->storedLength > size - x->offset) {
+        return corruptFile(name + ": XCRL section outside the file");
+      }
+      const uint8_t* bytes = data + x->offset;
+      uint64_t length = x->storedLength;
+      if (x->compression == kCompressionZstd) {
+        std::string why;
+        if (!zstdDecompressPrefix(bytes, static_cast<size_t>(x->storedLength), x->rawLength,
+                                  x->rawLength, crossDecoded, why)) {
+          return corruptFile(name + ": XCRL section (zstd): " + why);
+        }
+        bytes = crossDecoded.data();
+        length = crossDecoded.size();
+      } else if (x->compression != kCompressionRaw) {
+        return unsupportedFormat(name + ": XCRL section in unknown compression method " +
+                                 std::to_string(x->compression));
+      }
+      LSVDAG_RETURN_IF_ERROR(compact::checkCross(
+          bytes, length, levels, [](uint64_t b) { return "at byte " + std::to_string(b); },
+          &compactNodes.cross));
     }
   }
   return Status::ok();

@@ -32,10 +32,11 @@ struct FileNodes {
 
   void* map = nullptr;  // the whole file, for openFile()
   size_t mapSize = 0;
-  std::vector<uint8_t> file;     // an owned encoded file (fromEncoded)
-  std::vector<uint8_t> decoded;  // node words decoded from a zstd NODE section
-  uint64_t wordCount = 0;        // words served: heights levels down to max(finestLod + 1, 2)
-  bool rawNodes = false;         // words point into the encoded file (raw NODE section)
+  std::vector<uint8_t> file;          // an owned encoded file (fromEncoded)
+  std::vector<uint8_t> decoded;       // node words decoded from a zstd NODE section
+  std::vector<uint8_t> crossDecoded;  // XCRL decoded from zstd
+  uint64_t wordCount = 0;             // words served: heights levels down to max(finestLod + 1, 2)
+  bool rawNodes = false;              // words point into the encoded file (raw NODE section)
   int levels = 0;
   int finestLod = 0;
   uint64_t voxels = 0;

@@ -3,8 +3,10 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <set>
 
 #include "core/checksum.h"
+#include "core/node_transform.h"
 
 namespace lsvdag::test {
 
@@ -120,6 +122,25 @@ std::vector<Voxel> sierpinskiScene(int levels) {
     }
   }
   return out;
+}
+
+std::vector<Voxel> selfCopyScene(int levels, uint64_t seed, int transform) {
+  const uint32_t half = 1u << (levels - 1), quarter = half / 2;
+  std::vector<Voxel> shapes = sphereShellScene(levels - 1, half * 0.2, half * 0.35);
+  const std::vector<Voxel> extra = randomScene(levels - 1, half * half / 2, seed);
+  shapes.insert(shapes.end(), extra.begin(), extra.end());
+  std::set<Voxel> out(shapes.begin(), shapes.end());
+  const detail::NodeTransform t = detail::NodeTransform::fromIndex(transform);
+  for (const Voxel& v : shapes) {
+    Voxel c{v[0] >> 1, v[1] >> 1, v[2] >> 1};
+    Voxel m{};
+    for (int a = 0; a < 3; ++a) {
+      const uint32_t q = c[static_cast<size_t>(t.sourceAxis(a))];
+      m[static_cast<size_t>(a)] = t.reflects(a) ? quarter - 1 - q : q;
+    }
+    out.insert({half + m[0], half + m[1], half + m[2]});
+  }
+  return {out.begin(), out.end()};
 }
 
 std::vector<Voxel> sphereShellScene(int levels, double inner, double outer) {

@@ -37,5 +37,10 @@ std::vector<Voxel> fewVoxelsScene();             // L = 5
 std::vector<Voxel> sierpinskiScene(int levels);  // (x & y & z) == 0: maximal sharing
 std::vector<Voxel> sphereShellScene(int levels, double inner, double outer);
 std::vector<Voxel> randomScene(int levels, size_t count, uint64_t seed);
+/// Random shapes in octant 0 and, in octant 7's first octant, the same
+/// shapes at half the resolution (a voxel set wherever any of its 2³ block
+/// is) with the symmetry `transform` (a NodeTransform index) applied: a
+/// subtree equal to the top of another one, for cross-level merging.
+std::vector<Voxel> selfCopyScene(int levels, uint64_t seed, int transform = 0);
 
 }  // namespace lsvdag::test

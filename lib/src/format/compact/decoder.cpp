@@ -12,8 +12,55 @@ std::string num(uint64_t v) { return std::to_string(v); }
 
 }  // namespace
 
+Status checkCross(const uint8_t* bytes, uint64_t size, int levels,
+                  const std::function<std::string(uint64_t)>& at, CrossEntries* out) {
+  auto fail = [](const std::string& what) { return corruptFile("XCRL section: " + what); };
+  const uint64_t heights = static_cast<uint64_t>(levels - 2);
+  const uint64_t head = kCrossHeadSize + 4 * heights;
+  if (size < head) {
+    return fail("length " + num(size) + " is less than the " + num(head) +
+                " bytes of its head for " + num(static_cast<uint64_t>(levels)) + " levels");
+  }
+  const uint32_t count = loadLE32(bytes + kCrossCountAt);
+  if (count != heights) {
+    return fail("height count " + num(count) + " " + at(kCrossCountAt) + ", expected " +
+                num(heights) + " for " + num(static_cast<uint64_t>(levels)) + " levels");
+  }
+  if (loadLE32(bytes + kCrossReservedAt) != 0) {
+    return fail("reserved field " + at(kCrossReservedAt) + " is not zero");
+  }
+  CrossEntries c;
+  uint64_t total = 0;
+  for (int g = levels; g > kLeafHeight; --g) {
+    const uint64_t n = loadLE32(bytes + kCrossHeadSize + 4 * static_cast<uint64_t>(levels - g));
+    c.from[static_cast<size_t>(g)] = total;
+    c.inHeight[static_cast<size_t>(g)] = n;
+    total += n;
+  }
+  c.from[kLeafHeight] = total;
+  if (size != head + 4 * total) {
+    return fail("length " + num(size) + ", expected " + num(head + 4 * total) + " for " +
+                num(total) + " entries");
+  }
+  c.entries = bytes + head;
+  c.count = total;
+  for (int g = levels; g > kLeafHeight; --g) {
+    const uint64_t b = c.from[static_cast<size_t>(g)];
+    for (uint64_t j = b + 1; j < b + c.inHeight[static_cast<size_t>(g)]; ++j) {
+      if (c.offset(j) <= c.offset(j - 1)) {
+        return fail("entry " + num(j) + " " + at(head + 4 * j) +
+                    " is not above the one before it (the entries of a height ascend)");
+      }
+    }
+  }
+  *out = c;
+  return Status::ok();
+}
+
 Status decodeNodes(const uint8_t* bytes, int levels, const std::vector<LevelInfo>& rows,
-                   const std::function<std::string(uint64_t)>& at, RefDag& out, bool* transforms) {
+                   const std::function<std::string(uint64_t)>& at, const CrossEntries* cross,
+                   const std::function<std::string(uint64_t)>& crossAt, RefDag& out,
+                   bool* transforms) {
   auto fail = [](const std::string& what) { return corruptFile("XNOD section: " + what); };
   RefDag r;
   r.levels = levels;
@@ -35,7 +82,9 @@ Status decodeNodes(const uint8_t* bytes, int levels, const std::vector<LevelInfo
     }
   }
 
-  std::vector<uint32_t> starts;  // node offsets of the height below, from its node base
+  // Node offsets of each interior height, from its node base.
+  std::vector<std::vector<uint32_t>> startsOf(static_cast<size_t>(levels + 1));
+  uint64_t extentBelow = r.leaves.size();  // targets of the height below
   int radix = -1;
   for (int h = kLeafHeight + 1; h <= levels; ++h) {
     const LevelInfo& row = rowOf(h);
@@ -68,8 +117,19 @@ Status decodeNodes(const uint8_t* bytes, int levels, const std::vector<LevelInfo
                   " is over 256 or runs past the height");
     }
     const uint64_t below = r.nodeCount(h - 1);
-    // A target into the height below: its id, or false.
-    auto resolve = [&](uint64_t target, uint32_t* id) {
+    const std::vector<uint32_t>& starts = startsOf[static_cast<size_t>(h - 1)];
+    // A target into the height below (its id) or, past its extent, a
+    // cross-level entry (its index, and the entry's height as level); or false.
+    auto resolve = [&](uint64_t target, Ref* c) {
+      uint32_t* id = &c->id;
+      c->level = 0;
+      if (target >= extentBelow && cross != nullptr) {
+        const uint64_t j = target - extentBelow;
+        if (j >= cross->usableAt(h)) return false;
+        c->id = static_cast<uint32_t>(j);
+        c->level = static_cast<uint8_t>(cross->heightOf(j, levels));
+        return true;
+      }
       if (h - 1 == kLeafHeight) {
         if (target >= below) return false;
         *id = static_cast<uint32_t>(target);
@@ -96,9 +156,10 @@ Status decodeNodes(const uint8_t* bytes, int levels, const std::vector<LevelInfo
         return fail(hn + ": table entry " + num(i) + " " + at(ea + kEntryTransformAt + 1) +
                     " has reserved bytes that are not zero");
       }
-      if (!resolve(target, &table[i].id)) {
+      if (!resolve(target, &table[i])) {
         return fail(hn + ": table entry " + num(i) + " " + at(ea) + " points to " + num(target) +
-                    ", not a node of height " + num(static_cast<uint64_t>(h - 1)));
+                    ", not a node of height " + num(static_cast<uint64_t>(h - 1)) +
+                    (cross != nullptr ? " nor a cross-level entry" : ""));
       }
       table[i].transform = t;
     }
@@ -137,9 +198,10 @@ Status decodeNodes(const uint8_t* bytes, int levels, const std::vector<LevelInfo
           const uint64_t v = loadLE(bytes + q, n);
           const uint64_t target = v / static_cast<uint64_t>(radix);
           c.transform = static_cast<uint8_t>(v % static_cast<uint64_t>(radix));
-          if (!resolve(target, &c.id)) {
+          if (!resolve(target, &c)) {
             return fail(hn + ": pointer " + at(q) + " points to " + num(target) +
-                        ", not a node of height " + num(static_cast<uint64_t>(h - 1)));
+                        ", not a node of height " + num(static_cast<uint64_t>(h - 1)) +
+                        (cross != nullptr ? " nor a cross-level entry" : ""));
           }
         }
         q += w.of(code);
@@ -154,7 +216,31 @@ Status decodeNodes(const uint8_t* bytes, int levels, const std::vector<LevelInfo
     for (; p < e; ++p) {
       if (bytes[p] != 0) return fail("padding byte " + at(p) + " is not zero");
     }
-    starts = std::move(here);
+    extentBelow = e - base;
+    startsOf[static_cast<size_t>(h)] = std::move(here);
+  }
+  if (cross != nullptr) {
+    // Each entry the first byte of a node of its height; cross-level
+    // references from entry indices to node ids.
+    std::vector<uint32_t> idOf(static_cast<size_t>(cross->count));
+    for (uint64_t j = 0; j < cross->count; ++j) {
+      const int g = cross->heightOf(j, levels);
+      const std::vector<uint32_t>& s = startsOf[static_cast<size_t>(g)];
+      const uint32_t o = cross->offset(j);
+      const auto it = std::lower_bound(s.begin(), s.end(), o);
+      if (it == s.end() || *it != o) {
+        return corruptFile("XCRL section: entry " + num(j) + " " +
+                           crossAt(kCrossHeadSize + 4 * static_cast<uint64_t>(levels - 2) + 4 * j) +
+                           " is " + num(o) + ", not a node of height " +
+                           num(static_cast<uint64_t>(g)));
+      }
+      idOf[static_cast<size_t>(j)] = static_cast<uint32_t>(it - s.begin());
+    }
+    for (int h = kLeafHeight + 1; h <= levels; ++h) {
+      for (Ref& c : r.level(h).children) {
+        if (c.level != 0) c.id = idOf[c.id];
+      }
+    }
   }
   *transforms = radix == kRadixTransforms;
   out = std::move(r);

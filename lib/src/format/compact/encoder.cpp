@@ -7,6 +7,7 @@
 #include <string>
 #include <utility>
 
+#include "format/compact/cross_level.h"
 #include "format/compact/layout.h"
 
 namespace lsvdag::detail::compact {
@@ -15,7 +16,16 @@ namespace {
 
 constexpr uint64_t kMinTableUses = 4;
 
-uint64_t keyOf(Ref r) { return uint64_t{r.id} * kRadixTransforms + r.transform; }
+// A reference's order: (level, id, transform), level 0 (the height below)
+// first.
+uint64_t keyOf(Ref r) {
+  return ((uint64_t{r.level} << 32) | r.id) * kRadixTransforms + r.transform;
+}
+Ref refOfKey(uint64_t k) {
+  const uint64_t rest = k / kRadixTransforms;
+  return Ref{static_cast<uint32_t>(rest & UINT32_MAX), static_cast<uint8_t>(k % kRadixTransforms),
+             static_cast<uint8_t>(rest >> 32)};
+}
 
 // A child entry of a RefDag (a reference) or of a Dag (an id, the identity).
 Ref refOf(Ref r) { return r; }
@@ -45,8 +55,12 @@ TableChoice chooseTable(const Level& parents, uint32_t below) {
   // T times has a pair used at least T / 48 times, so the 256th most used pair
   // has at least t / 48 uses, t the 256th largest target total. Sorting the
   // pairs of those targets alone finds the same table.
+  // Cross-level references (few) are all candidates.
   std::vector<uint32_t> total(below, 0);
-  for (const auto& child : parents.children) ++total[refOf(child).id];
+  for (const auto& child : parents.children) {
+    const Ref r = refOf(child);
+    if (r.level == 0) ++total[r.id];
+  }
   uint64_t bound = kMinTableUses;
   if (below > kMaxTableEntries) {
     std::priority_queue<uint32_t, std::vector<uint32_t>, std::greater<uint32_t>> top;
@@ -63,7 +77,7 @@ TableChoice chooseTable(const Level& parents, uint32_t below) {
   std::vector<uint64_t> keys;
   for (const auto& child : parents.children) {
     const Ref r = refOf(child);
-    if (total[r.id] >= bound) keys.push_back(keyOf(r));
+    if (r.level != 0 || total[r.id] >= bound) keys.push_back(keyOf(r));
   }
   std::sort(keys.begin(), keys.end());
   std::vector<std::pair<uint64_t, uint64_t>> runs;  // (uses, key)
@@ -81,8 +95,7 @@ TableChoice chooseTable(const Level& parents, uint32_t below) {
   std::vector<std::pair<uint64_t, uint8_t>> sorted;
   for (size_t i = 0; i < n; ++i) {
     const uint64_t k = runs[i].second;
-    c.entries.push_back(Ref{static_cast<uint32_t>(k / kRadixTransforms),
-                            static_cast<uint8_t>(k % kRadixTransforms)});
+    c.entries.push_back(refOfKey(k));
     sorted.emplace_back(k, static_cast<uint8_t>(i));
   }
   std::sort(sorted.begin(), sorted.end());
@@ -93,7 +106,7 @@ TableChoice chooseTable(const Level& parents, uint32_t below) {
   c.directUses.assign(below, 0);
   for (const auto& child : parents.children) {
     const Ref r = refOf(child);
-    if (c.find(r) < 0) ++c.directUses[r.id];
+    if (r.level == 0 && c.find(r) < 0) ++c.directUses[r.id];
   }
   return c;
 }
@@ -109,8 +122,10 @@ std::vector<uint32_t> storedOrder(const std::vector<uint32_t>& uses) {
 
 // The layout of a RefDag or, without transforms, of a Dag (D has levels,
 // leaves, level(h) with masks, firstChild and children, and nodeCount(h)).
+// With `cross`, references may be cross-level (Ref::level) and the XCRL
+// bytes are laid out too.
 template <class D>
-Result<EncodedNodes> layOut(const D& r, bool transforms) {
+Result<EncodedNodes> layOut(const D& r, bool transforms, bool cross) {
   const int L = r.levels;
   const uint64_t radix = transforms ? kRadixTransforms : kRadixPlain;
   const size_t H = static_cast<size_t>(L + 1);
@@ -119,10 +134,54 @@ Result<EncodedNodes> layOut(const D& r, bool transforms) {
   std::vector<TableChoice> tables(H);           // per parent height
   std::vector<Widths> widths(H);
   std::vector<uint64_t> nodeBytesOf(H, 0);  // bytes of the nodes of a height
+  std::vector<uint64_t> extent(H, 0);       // a height's targets: leaves, or node bytes padded
 
-  auto valueOf = [&](int h, Ref c) {
-    return uint64_t{pos[static_cast<size_t>(h - 1)][c.id]} * radix + c.transform;
+  // Tables and orders depend on the references alone, not on positions.
+  for (int h = kLeafHeight; h < L; ++h) {
+    const size_t hs = static_cast<size_t>(h);
+    tables[hs + 1] = chooseTable(r.level(h + 1), r.nodeCount(h));
+    order[hs] = storedOrder(tables[hs + 1].directUses);
+  }
+  order[static_cast<size_t>(L)] = {0};
+
+  // Cross-level entries: per height, the nodes a cross-level reference
+  // reaches, in stored order; numbered top-down over the heights.
+  std::vector<std::vector<uint32_t>> entryOf(H);  // per height, per id: entry index or UINT32_MAX
+  std::vector<std::vector<uint32_t>> entries(H);  // per height: ids, in stored order
+  std::vector<uint64_t> entriesFrom(H + 1, 0);    // entries of heights above h: [h] = first of h
+  if (cross) {
+    std::vector<std::vector<uint8_t>> reached(H);
+    for (int h = kLeafHeight + 1; h <= L; ++h) {
+      for (const auto& child : r.level(h).children) {
+        const Ref c = refOf(child);
+        if (c.level == 0) continue;
+        auto& m = reached[c.level];
+        if (m.empty()) m.assign(r.nodeCount(c.level), 0);
+        m[c.id] = 1;
+      }
+    }
+    uint64_t next = 0;
+    for (int g = L; g > kLeafHeight; --g) {
+      const size_t gs = static_cast<size_t>(g);
+      entriesFrom[gs] = next;
+      if (reached[gs].empty()) continue;
+      entryOf[gs].assign(r.nodeCount(g), UINT32_MAX);
+      for (const uint32_t id : order[gs]) {
+        if (!reached[gs][id]) continue;
+        entryOf[gs][id] = static_cast<uint32_t>(next++);
+        entries[gs].push_back(id);
+      }
+    }
+    entriesFrom[kLeafHeight] = next;
+  }
+
+  // The target of `c` held at height h: an offset into height h - 1, or past
+  // its extent the cross-level entry's index.
+  auto targetOf = [&](int h, Ref c) {
+    if (c.level == 0) return uint64_t{pos[static_cast<size_t>(h - 1)][c.id]};
+    return extent[static_cast<size_t>(h - 1)] + entryOf[c.level][c.id];
   };
+  auto valueOf = [&](int h, Ref c) { return targetOf(h, c) * radix + c.transform; };
   // The code of pointer `c` held at height h (whose table and widths are
   // chosen), and its table index when it has one.
   auto pointerCode = [&](int h, Ref c, int* index) -> uint8_t {
@@ -150,6 +209,12 @@ Result<EncodedNodes> layOut(const D& r, bool transforms) {
         const Ref c = refOf(child);
         if (tables[hs].find(c) < 0) ++hist[bytesFor(valueOf(h, c))];
       }
+      for (const Ref e : tables[hs].entries) {
+        if (targetOf(h, e) > UINT32_MAX) {
+          return outOfRange("compact encoding: a table entry at height " + std::to_string(h) +
+                            " needs a target over 2^32");
+        }
+      }
       int w3 = 1;
       for (int b = 1; b <= 8; ++b) {
         if (hist[b] != 0) w3 = b;
@@ -170,19 +235,13 @@ Result<EncodedNodes> layOut(const D& r, bool transforms) {
       }
       widths[hs] = Widths{static_cast<uint8_t>(w2), static_cast<uint8_t>(w3)};
     }
-    if (h == L) {
-      order[hs] = {0};
-      nodeBytesOf[hs] = nodeSize(L, 0);
-      break;
-    }
-    tables[hs + 1] = chooseTable(r.level(h + 1), r.nodeCount(h));
-    order[hs] = storedOrder(tables[hs + 1].directUses);
     pos[hs].assign(r.nodeCount(h), 0);
     if (h == kLeafHeight) {
       for (size_t i = 0; i < order[hs].size(); ++i) {
         pos[hs][order[hs][i]] = static_cast<uint32_t>(i);
       }
       nodeBytesOf[hs] = uint64_t{kLeafBytes} * order[hs].size();
+      extent[hs] = order[hs].size();
       continue;
     }
     uint64_t at = 0;
@@ -195,6 +254,7 @@ Result<EncodedNodes> layOut(const D& r, bool transforms) {
       at += nodeSize(h, id);
     }
     nodeBytesOf[hs] = at;
+    extent[hs] = (at + 3) / 4 * 4;
   }
 
   // Level table, then the bytes top-down.
@@ -232,7 +292,7 @@ Result<EncodedNodes> layOut(const D& r, bool transforms) {
     storeLE32(p + kHeadTableCountAt, static_cast<uint32_t>(table.entries.size()));
     p += kHeadSize;
     for (const Ref e : table.entries) {
-      storeLE32(p + kEntryTargetAt, pos[hs - 1][e.id]);
+      storeLE32(p + kEntryTargetAt, static_cast<uint32_t>(targetOf(h, e)));
       p[kEntryTransformAt] = e.transform;
       p += kEntrySize;
     }
@@ -257,21 +317,51 @@ Result<EncodedNodes> layOut(const D& r, bool transforms) {
       storeLE16(node, header);
     }
   }
+  if (cross) {
+    // XCRL: head, one count per height from the root down to 3, the entries.
+    const uint64_t count = entriesFrom[kLeafHeight];
+    out.cross.assign(static_cast<size_t>(kCrossHeadSize + 4 * uint64_t(L - 2) + 4 * count), 0);
+    uint8_t* p = out.cross.data();
+    storeLE32(p + kCrossCountAt, static_cast<uint32_t>(L - 2));
+    p += kCrossHeadSize;
+    for (int g = L; g > kLeafHeight; --g) {
+      storeLE32(p, static_cast<uint32_t>(entries[static_cast<size_t>(g)].size()));
+      p += 4;
+    }
+    for (int g = L; g > kLeafHeight; --g) {
+      for (const uint32_t id : entries[static_cast<size_t>(g)]) {
+        storeLE32(p, pos[static_cast<size_t>(g)][id]);
+        p += 4;
+      }
+    }
+  }
   return out;
 }
 
 }  // namespace
 
-Result<EncodedNodes> encodeNodes(const Dag& dag, bool transforms, int threads) {
-  if (transforms) return layOut(reduceSymmetric(dag, threads), true);
-  return layOut(dag, false);
+Result<EncodedNodes> encodeNodes(const Dag& dag, NodeEncoding encoding, int threads) {
+  const bool transforms = hasTransforms(encoding);
+  if (!hasCrossLevel(encoding)) {
+    if (transforms) return layOut(reduceSymmetric(dag, threads), true, false);
+    return layOut(dag, false, false);
+  }
+  RefDag r = transforms ? reduceSymmetric(dag, threads) : refDagOf(dag);
+  mergeAcrossLevels(r, transforms, threads);
+  return layOut(r, transforms, true);
 }
 
-Result<EncodedNodes> encodeNodes(Dag&& dag, bool transforms, int threads) {
-  if (transforms) return layOut(reduceSymmetric(std::move(dag), threads), true);
-  Result<EncodedNodes> out = layOut(dag, false);
-  dag = Dag{};
-  return out;
+Result<EncodedNodes> encodeNodes(Dag&& dag, NodeEncoding encoding, int threads) {
+  const bool transforms = hasTransforms(encoding);
+  if (!hasCrossLevel(encoding)) {
+    if (transforms) return layOut(reduceSymmetric(std::move(dag), threads), true, false);
+    Result<EncodedNodes> out = layOut(dag, false, false);
+    dag = Dag{};
+    return out;
+  }
+  RefDag r = transforms ? reduceSymmetric(std::move(dag), threads) : refDagOf(std::move(dag));
+  mergeAcrossLevels(r, transforms, threads);
+  return layOut(r, transforms, true);
 }
 
 }  // namespace lsvdag::detail::compact

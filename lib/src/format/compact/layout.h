@@ -25,18 +25,34 @@
 // A direct pointer is the little-endian value target * radix + transform
 // (radix 1: no transform; radix 48: a NodeTransform index). A target is the
 // child's byte offset from the node base of height h - 1, or for a leaf its
-// index.
+// index. In a file merged across levels (format 1.2), a target at or past
+// the extent of height h - 1 (its leaves, or the bytes from its node base to
+// the end of its range) is an index into the XCRL entries of heights >= h:
+//
+//   XCRL: u32 L - 2, u32 0, u32 count per height L down to 3, then the
+//         entries (u32 byte offsets from their height's node base), the
+//         root's first, each height's ascending
+//
+// and the pointer stands for that node truncated to height h - 1
+// (cross_level.h).
 #pragma once
 
+#include <array>
 #include <cstdint>
 
 #include "core/bits.h"
 #include "core/endian.h"
+#include "lsvdag/dag.h"
 
 namespace lsvdag::detail::compact {
 
 constexpr char kTagNodes[5] = "XNOD";
 constexpr char kTagLevels[5] = "XLVL";
+/// Cross-level entries (format 1.2): an XCRL section beside XNOD and XLVL.
+constexpr char kTagCross[5] = "XCRL";
+constexpr uint32_t kCrossCountAt = 0;     // u32: L - 2, the heights L down to 3
+constexpr uint32_t kCrossReservedAt = 4;  // u32, zero
+constexpr uint32_t kCrossHeadSize = 8;
 /// XLVL has LVLS's layout (§7) but for its head's second field: flags, bit 0
 /// set when the pointers carry transforms (radix 48), the others zero.
 constexpr uint32_t kLevelsFlagTransforms = 1;
@@ -200,5 +216,27 @@ inline uint64_t loadLE(const uint8_t* p, int n) {
 inline void storeLE(uint8_t* p, uint64_t v, int n) {
   for (int i = 0; i < n; ++i) p[i] = static_cast<uint8_t>(v >> (8 * i));
 }
+
+/// The entries of an XCRL section: entry j is the byte offset,
+/// from the node base of its height, of a node cross-level pointers reach.
+/// Entries are numbered top-down: those of height L first.
+struct CrossEntries {
+  const uint8_t* entries = nullptr;  // u32 each
+  uint64_t count = 0;
+  std::array<uint64_t, kMaxLevels + 2> from{};      // [g]: the first entry of height g
+  std::array<uint64_t, kMaxLevels + 2> inHeight{};  // [g]: entries of height g
+  /// Entries a pointer held at height h may use: those of heights >= h.
+  uint64_t usableAt(int h) const {
+    return from[static_cast<size_t>(h)] + inHeight[static_cast<size_t>(h)];
+  }
+  /// The height of entry j, or 0 when j >= count.
+  int heightOf(uint64_t j, int levels) const {
+    for (int g = levels; g > kLeafHeight; --g) {
+      if (j < from[static_cast<size_t>(g)] + inHeight[static_cast<size_t>(g)]) return g;
+    }
+    return 0;
+  }
+  uint32_t offset(uint64_t j) const { return loadLE32(entries + 4 * j); }
+};
 
 }  // namespace lsvdag::detail::compact

@@ -17,12 +17,18 @@
 
 namespace lsvdag::detail::compact {
 
-/// A reference to a stored node one height down: the subtree it stands for
-/// is the stored node `id` with `transform` (a NodeTransform index) applied.
+/// A reference to a stored node: the subtree it stands for is the stored
+/// node `id` with `transform` (a NodeTransform index) applied. With `level`
+/// 0 the node is one height down; otherwise (a cross-level reference,
+/// cross_level.h) it is the node `id` of height `level`, at least the
+/// referring node's own height, truncated to the height one down.
 struct Ref {
   uint32_t id = 0;
   uint8_t transform = 0;
-  friend bool operator==(Ref a, Ref b) { return a.id == b.id && a.transform == b.transform; }
+  uint8_t level = 0;
+  friend bool operator==(Ref a, Ref b) {
+    return a.id == b.id && a.transform == b.transform && a.level == b.level;
+  }
 };
 
 /// One interior height: node i has mask masks[i] and the references

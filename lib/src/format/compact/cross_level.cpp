@@ -1,0 +1,340 @@
+#include "format/compact/cross_level.h"
+
+#include <algorithm>
+#include <array>
+
+#include "core/bits.h"
+#include "core/id_hash_set.h"
+#include "core/parallel.h"
+#include "format/compact/forms.h"
+
+namespace lsvdag::detail::compact {
+
+namespace {
+
+using namespace forms;
+
+constexpr size_t kBlock = size_t{1} << 18;
+constexpr size_t kGrain = 2048;
+
+// The weights of the rule that decides whether a match is taken (§12.2).
+constexpr uint32_t kWeightLeaf = 8;
+constexpr uint32_t kWeightHeader = 2;
+constexpr uint32_t kWeightChild = 2;
+constexpr uint32_t kWeightEntry = 2;
+
+// Node `node` of height a is T(target, a) of the node `target` of `height`,
+// up to `transform`: T(target, a) = transform · node.
+struct Hit {
+  uint32_t node = 0;
+  uint32_t target = 0;
+  uint8_t height = 0;
+  uint8_t transform = 0;
+};
+
+// The classes of the truncations to one height a: the stored nodes of height
+// a (ids below `real`) and then the truncations equal to none of them.
+struct Classes {
+  uint32_t real = 0;
+  std::vector<uint64_t> words;  // a = 2: the virtual leaves
+  RefLevel virt;                // a >= 3: the virtual nodes
+  std::vector<uint64_t> stab;   // per class, real and virtual
+};
+
+RefDag copyOf(const Dag& dag, bool consume, Dag* owned) {
+  RefDag r;
+  r.levels = dag.levels;
+  r.leaves = dag.leaves;
+  if (consume) std::vector<uint64_t>().swap(owned->leaves);
+  r.interior.resize(dag.interior.size());
+  for (int h = kLeafHeight + 1; h <= dag.levels; ++h) {
+    const InteriorLevel& in = dag.level(h);
+    RefLevel& out = r.level(h);
+    out.masks = in.masks;
+    out.firstChild = in.firstChild;
+    out.children.resize(in.children.size());
+    for (size_t k = 0; k < in.children.size(); ++k) out.children[k] = Ref{in.children[k], 0};
+    if (consume) owned->level(h) = InteriorLevel{};
+  }
+  return r;
+}
+
+}  // namespace
+
+RefDag refDagOf(const Dag& dag) { return copyOf(dag, false, nullptr); }
+
+RefDag refDagOf(Dag&& dag) {
+  RefDag r = copyOf(dag, true, &dag);
+  dag = Dag{};
+  return r;
+}
+
+void mergeAcrossLevels(RefDag& r, bool transforms, int threads, bool everyMatch) {
+  threads = resolveThreads(threads);
+  const int L = r.levels;
+  if (r.levels < kMinLevels || r.level(r.levels).nodeCount() == 0) return;
+  const int tc = transforms ? kTransforms : 1;
+  const size_t H = static_cast<size_t>(L + 1);
+
+  // Stage 1, bottom-up: the truncation of every node of a greater height to
+  // each height a, as a reference to a class of a (tr[g][id]), and the hits:
+  // the nodes of a that such a truncation equals.
+  std::vector<std::vector<Hit>> hits(H);
+  std::vector<std::vector<uint64_t>> realStab(H);  // per height, with transforms only
+  std::vector<std::vector<Ref>> tr(H), trNext(H);
+  Classes below;  // the classes of height a - 1
+  for (int a = kLeafHeight; a < L; ++a) {
+    Classes here;
+    here.real = r.nodeCount(a);
+    IdHashSet set(here.real + here.real / 2 + 16);
+    // The real classes: their stabilisers, and each entered in the set.
+    here.stab.assign(here.real, kIdentityOnly);
+    if (a == kLeafHeight) {
+      if (tc > 1) {
+        parallelBlocks(here.real, kGrain, threads, [&](size_t i0, size_t i1) {
+          for (size_t i = i0; i < i1; ++i) here.stab[i] = canonicalLeaf(r.leaves[i], tc).minimisers;
+        });
+      }
+      for (uint32_t i = 0; i < here.real; ++i) {
+        const uint64_t w = r.leaves[i];
+        set.findOrInsert(mix64(w), i, [&](uint32_t c) { return r.leaves[c] == w; });
+      }
+    } else {
+      const RefLevel& lv = r.level(a);
+      if (tc > 1) {
+        parallelBlocks(here.real, kGrain, threads, [&](size_t i0, size_t i1) {
+          for (size_t i = i0; i < i1; ++i) {
+            here.stab[i] =
+                canonicalNode(lv.masks[i], lv.children.data() + lv.firstChild[i], below.stab, tc)
+                    .minimisers;
+          }
+        });
+      }
+      for (uint32_t i = 0; i < here.real; ++i) {
+        NodeForm f;
+        f.mask = lv.masks[i];
+        f.count = static_cast<uint8_t>(lv.firstChild[i + 1] - lv.firstChild[i]);
+        std::copy(lv.children.begin() + lv.firstChild[i],
+                  lv.children.begin() + lv.firstChild[i + 1], f.kids.begin());
+        set.findOrInsert(hashForm(f), i, [&](uint32_t c) {
+          return lv.masks[c] == f.mask && std::equal(f.kids.begin(), f.kids.begin() + f.count,
+                                                     lv.children.begin() + lv.firstChild[c]);
+        });
+      }
+    }
+    if (tc > 1) realStab[static_cast<size_t>(a)] = here.stab;
+
+    // Whether class c of `here` has form f (a >= 3).
+    auto isForm = [&](uint32_t c, const NodeForm& f) {
+      const RefLevel& lv = c < here.real ? r.level(a) : here.virt;
+      const uint32_t k = c < here.real ? c : c - here.real;
+      return lv.masks[k] == f.mask && std::equal(f.kids.begin(), f.kids.begin() + f.count,
+                                                 lv.children.begin() + lv.firstChild[k]);
+    };
+
+    for (int g = a + 1; g <= L; ++g) {
+      const RefLevel& lv = r.level(g);
+      const uint32_t n = lv.nodeCount();
+      std::vector<Ref>& out = trNext[static_cast<size_t>(g)];
+      out.assign(n, Ref{});
+      // The children of node i of height g as references to classes of a - 1.
+      auto kidsOf = [&](uint32_t i, std::array<Ref, 8>& kids) {
+        const uint32_t b = lv.firstChild[i];
+        for (uint32_t k = b; k < lv.firstChild[i + 1]; ++k) {
+          const Ref c = lv.children[k];
+          if (g - 1 == a - 1) {
+            kids[k - b] = c;
+            continue;
+          }
+          const Ref u = tr[static_cast<size_t>(g - 1)][c.id];
+          kids[k - b] = Ref{
+              u.id, normalise(static_cast<uint8_t>(Transform::fromIndex(c.transform)
+                                                       .compose(Transform::fromIndex(u.transform))
+                                                       .index()),
+                              below.stab[u.id])};
+        }
+      };
+      for (size_t b = 0; b < n; b += kBlock) {
+        const size_t e = std::min<size_t>(n, b + kBlock);
+        if (a == kLeafHeight) {
+          std::vector<LeafForm> forms(e - b);
+          parallelBlocks(e - b, kGrain, threads, [&](size_t i0, size_t i1) {
+            for (size_t i = i0; i < i1; ++i) {
+              const uint32_t id = static_cast<uint32_t>(b + i);
+              uint64_t w = 0;
+              int o = 0;
+              const uint8_t m = lv.masks[id];
+              for (uint32_t k = lv.firstChild[id]; k < lv.firstChild[id + 1]; ++k, ++o) {
+                while (!(m >> o & 1)) ++o;
+                const Ref c = lv.children[k];
+                const uint8_t occ = g - 1 == kLeafHeight ? leafOccupancy(r.leaves[c.id])
+                                                         : r.level(g - 1).masks[c.id];
+                w |= uint64_t{Transform::fromIndex(c.transform).mask(occ)} << (8 * o);
+              }
+              forms[i] = canonicalLeaf(w, tc);
+            }
+          });
+          for (size_t i = b; i < e; ++i) {
+            const LeafForm& f = forms[i - b];
+            const uint32_t next = here.real + static_cast<uint32_t>(here.words.size());
+            const uint32_t id = set.findOrInsert(mix64(f.word), next, [&](uint32_t c) {
+              return (c < here.real ? r.leaves[c] : here.words[c - here.real]) == f.word;
+            });
+            if (id == next) {
+              here.words.push_back(f.word);
+              here.stab.push_back(storedOf(f.minimisers, false).stab);
+            }
+            out[i] = referenceTo(id, f.minimisers, 0, here.stab[id]);
+          }
+        } else {
+          std::vector<NodeForm> forms(e - b);
+          parallelBlocks(e - b, kGrain, threads, [&](size_t i0, size_t i1) {
+            std::array<Ref, 8> kids{};
+            for (size_t i = i0; i < i1; ++i) {
+              const uint32_t id = static_cast<uint32_t>(b + i);
+              kidsOf(id, kids);
+              forms[i] = canonicalNode(lv.masks[id], kids.data(), below.stab, tc);
+            }
+          });
+          for (size_t i = b; i < e; ++i) {
+            const NodeForm& f = forms[i - b];
+            const uint32_t next = here.real + here.virt.nodeCount();
+            const uint32_t id =
+                set.findOrInsert(hashForm(f), next, [&](uint32_t c) { return isForm(c, f); });
+            if (id == next) {
+              here.virt.masks.push_back(f.mask);
+              here.virt.children.insert(here.virt.children.end(), f.kids.begin(),
+                                        f.kids.begin() + f.count);
+              here.virt.firstChild.push_back(static_cast<uint32_t>(here.virt.children.size()));
+              here.stab.push_back(storedOf(f.minimisers, false).stab);
+            }
+            out[i] = referenceTo(id, f.minimisers, 0, here.stab[id]);
+          }
+        }
+        for (size_t i = b; i < e; ++i) {
+          const Ref t = out[i];
+          if (t.id < here.real) {
+            hits[static_cast<size_t>(a)].push_back(
+                Hit{t.id, static_cast<uint32_t>(i), static_cast<uint8_t>(g), t.transform});
+          }
+        }
+      }
+    }
+    for (int g = a; g <= L; ++g) std::vector<Ref>().swap(tr[static_cast<size_t>(g)]);
+    std::swap(tr, trNext);
+    below = std::move(here);
+  }
+  tr.clear();
+  trNext.clear();
+  below = Classes{};
+
+  // Stage 2, top-down: which nodes are kept, and where the removed ones go.
+  std::vector<std::vector<uint8_t>> kept(H);
+  std::vector<std::vector<Ref>> redirect(H);  // level 0: not redirected
+  kept[static_cast<size_t>(L)].assign(1, 1);
+  for (int a = L - 1; a >= kLeafHeight; --a) {
+    const size_t as = static_cast<size_t>(a);
+    const uint32_t n = r.nodeCount(a);
+    std::vector<uint8_t> reached(n, 0);
+    std::vector<uint32_t> uses(n, 0);
+    const RefLevel& up = r.level(a + 1);
+    const std::vector<uint8_t>& upKept = kept[as + 1];
+    for (uint32_t p = 0; p < up.nodeCount(); ++p) {
+      if (!upKept[p]) continue;
+      for (uint32_t k = up.firstChild[p]; k < up.firstChild[p + 1]; ++k) {
+        reached[up.children[k].id] = 1;
+        ++uses[up.children[k].id];
+      }
+    }
+    // Whether removing node i pays: its weight (a leaf's 8 bytes, or a
+    // header and two bytes per child) against a byte more per reference
+    // (a cross-level pointer is long) and two for its entry.
+    auto worth = [&](uint32_t i) {
+      if (everyMatch) return true;
+      const uint64_t w =
+          a == kLeafHeight
+              ? uint64_t{kWeightLeaf}
+              : kWeightHeader + uint64_t{kWeightChild} *
+                                    (r.level(a).firstChild[i + 1] - r.level(a).firstChild[i]);
+      return uint64_t{uses[i]} + kWeightEntry < w;
+    };
+    std::vector<Hit>& hs = hits[as];
+    std::sort(hs.begin(), hs.end(), [](const Hit& x, const Hit& y) {
+      if (x.node != y.node) return x.node < y.node;
+      if (x.height != y.height) return x.height < y.height;
+      return x.target < y.target;
+    });
+    redirect[as].assign(n, Ref{});
+    kept[as] = reached;
+    for (size_t i = 0; i < hs.size();) {
+      size_t j = i;
+      while (j < hs.size() && hs[j].node == hs[i].node) ++j;
+      const uint32_t node = hs[i].node;
+      if (reached[node] && worth(node)) {
+        for (size_t k = i; k < j; ++k) {
+          if (kept[hs[k].height][hs[k].target]) {
+            redirect[as][node] = Ref{hs[k].target, hs[k].transform, hs[k].height};
+            kept[as][node] = 0;
+            break;
+          }
+        }
+      }
+      i = j;
+    }
+    std::vector<Hit>().swap(hs);
+  }
+
+  // Stage 3: the kept nodes renumbered in their order, their references
+  // rewritten.
+  std::vector<std::vector<uint32_t>> renumber(H);
+  for (int h = kLeafHeight; h <= L; ++h) {
+    const size_t hs = static_cast<size_t>(h);
+    renumber[hs].assign(kept[hs].size(), UINT32_MAX);
+    uint32_t next = 0;
+    for (size_t i = 0; i < kept[hs].size(); ++i) {
+      if (kept[hs][i]) renumber[hs][i] = next++;
+    }
+  }
+  auto rewrite = [&](int h, Ref c) {
+    const size_t down = static_cast<size_t>(h - 1);
+    const Ref to = redirect[down][c.id];
+    if (to.level == 0) return Ref{renumber[down][c.id], c.transform};
+    // c = t · A with T(X, h - 1) = u · A: c = (t ∘ s ∘ u⁻¹) · T(X, h - 1)
+    // for every s in A's stabiliser; the smallest index is kept.
+    const Transform t = Transform::fromIndex(c.transform);
+    const Transform ui = Transform::fromIndex(to.transform).inverse();
+    uint8_t best = static_cast<uint8_t>(t.compose(ui).index());
+    if (tc > 1) {
+      const uint64_t stab = realStab[down][c.id];
+      for (uint64_t s = stab & (stab - 1); s != 0; s &= s - 1) {
+        best =
+            std::min(best, static_cast<uint8_t>(
+                               t.compose(Transform::fromIndex(lowestBit(s))).compose(ui).index()));
+      }
+    }
+    return Ref{renumber[to.level][to.id], best, to.level};
+  };
+  {
+    std::vector<uint64_t> leaves;
+    for (size_t i = 0; i < r.leaves.size(); ++i) {
+      if (kept[kLeafHeight][i]) leaves.push_back(r.leaves[i]);
+    }
+    r.leaves = std::move(leaves);
+  }
+  for (int h = kLeafHeight + 1; h <= L; ++h) {
+    const RefLevel& in = r.level(h);
+    RefLevel out;
+    const std::vector<uint8_t>& k = kept[static_cast<size_t>(h)];
+    for (uint32_t i = 0; i < in.nodeCount(); ++i) {
+      if (!k[i]) continue;
+      out.masks.push_back(in.masks[i]);
+      for (uint32_t c = in.firstChild[i]; c < in.firstChild[i + 1]; ++c) {
+        out.children.push_back(rewrite(h, in.children[c]));
+      }
+      out.firstChild.push_back(static_cast<uint32_t>(out.children.size()));
+    }
+    r.level(h) = std::move(out);
+  }
+}
+
+}  // namespace lsvdag::detail::compact
