@@ -111,7 +111,10 @@ int parseCommandLine(int argc, char** argv, Options& o) {
                  "one per pointer. compact (1.1): pointer compression, nodes by reference count "
                  "with variable-width pointers. symmetric (1.1): subtrees equal up to the 48 "
                  "rotations and reflections of the cube stored once, then compact's pointer "
-                 "compression; usually the smallest. Every encoding is traversed in place")
+                 "compression. compact-cross, symmetric-cross (1.2): compact or symmetric after "
+                 "cross-level merging, where a subtree equal to the top of a larger one is "
+                 "stored once; symmetric-cross is usually the smallest. Every encoding is "
+                 "traversed in place")
       ->check(CLI::IsMember(encodingNames()));
   app.add_flag("--zstd", o.zstd,
                ".lsvdag output: compress the node section with zstd (not memory-mappable)");

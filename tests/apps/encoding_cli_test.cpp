@@ -37,8 +37,9 @@ TEST(EncodingCli, EveryEncodingConvertsValidatesRendersAndComesBackIdentical) {
   ASSERT_EQ(runApp(kConvert, {kSample, svdag, "--levels", "7", "-q"}).exitCode, 0);
   auto reference = readFile(svdag);
   ASSERT_TRUE(reference);
-  for (const char* enc : {"compact", "symmetric"}) {
+  for (const char* enc : {"compact", "symmetric", "compact-cross", "symmetric-cross"}) {
     SCOPED_TRACE(enc);
+    const bool cross = std::string(enc).find("-cross") != std::string::npos;
     for (bool zstd : {false, true}) {
       const std::string out = dir.file("b/knot.lsvdag");
       std::vector<std::string> args = {svdag, out, "--encoding", enc, "-q"};
@@ -51,7 +52,7 @@ TEST(EncodingCli, EveryEncodingConvertsValidatesRendersAndComesBackIdentical) {
       EXPECT_TRUE(identicalDags(file->dag, reference->dag));
       r = runApp(kValidate, {out});
       EXPECT_EQ(r.exitCode, 0) << r.err;
-      EXPECT_TRUE(has(r.out, "format 1.1")) << r.out;
+      EXPECT_TRUE(has(r.out, cross ? "format 1.2" : "format 1.1")) << r.out;
       r = runApp(kInfo, {"--json", out});
       ASSERT_EQ(r.exitCode, 0) << r.err;
       EXPECT_TRUE(has(r.out, std::string("\"encoding\": \"") + enc + "\"")) << r.out;
@@ -62,6 +63,11 @@ TEST(EncodingCli, EveryEncodingConvertsValidatesRendersAndComesBackIdentical) {
             has(r.out, std::string("\"") + encodingName(e) + "\": " + std::to_string(*bytes)))
             << encodingName(e) << " in " << r.out;
       }
+      auto symmetryAlone = symmetryAloneBytes(reference->dag);
+      auto crossAlone = crossLevelAloneBytes(reference->dag);
+      ASSERT_TRUE(symmetryAlone && crossAlone);
+      EXPECT_TRUE(has(r.out, "\"bytes_symmetry_alone\": " + std::to_string(*symmetryAlone)));
+      EXPECT_TRUE(has(r.out, "\"bytes_cross_level_alone\": " + std::to_string(*crossAlone)));
       r = runApp(kDiff, {svdag, out});
       EXPECT_EQ(r.exitCode, 0) << r.err;
       EXPECT_TRUE(has(r.out, "differing    0")) << r.out;

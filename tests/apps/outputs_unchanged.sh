@@ -31,6 +31,9 @@ cases=(
   "knot-l8-compact.lsvdag|$mesh|-l 8 --encoding compact"
   "knot-l8-symmetric.lsvdag|$mesh|-l 8 --encoding symmetric"
   "knot-l8-symmetric-lossy-zstd.lsvdag|$mesh|-l 8 --lossy --encoding symmetric --zstd"
+  "knot-l8-compact-cross.lsvdag|$mesh|-l 8 --encoding compact-cross"
+  "knot-l8-symmetric-cross.lsvdag|$mesh|-l 8 --encoding symmetric-cross"
+  "knot-l8-symmetric-cross-lossy-zstd.lsvdag|$mesh|-l 8 --lossy --encoding symmetric-cross --zstd"
   "knot-l7.esvdag|$mesh|-l 7"
   "knot-l7.ssvdag|$mesh|-l 7"
 )
@@ -41,6 +44,7 @@ done
 # Round trips through the other formats come back to the same .lsvdag.
 cases+=("knot-l7-via-svdag.lsvdag|@knot-l7.svdag|" "knot-l6-via-vdb.lsvdag|@knot-l6.vdb|")
 cases+=("knot-l8-via-symmetric.lsvdag|@knot-l8-symmetric.lsvdag|"
+        "knot-l8-via-symmetric-cross.lsvdag|@knot-l8-symmetric-cross.lsvdag|"
         "knot-l7-via-ssvdag.lsvdag|@knot-l7.ssvdag|" "knot-l7-via-esvdag.lsvdag|@knot-l7.esvdag|")
 
 digest() {

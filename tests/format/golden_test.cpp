@@ -62,6 +62,7 @@ std::string one(const std::multimap<std::string, std::string>& m, const std::str
 TEST(Golden, FoldersAreNotEmpty) {
   EXPECT_GE(goldenNames("v1.0").size(), 4u) << kGoldenDir;
   EXPECT_GE(goldenNames("v1.1").size(), 3u) << kGoldenDir;
+  EXPECT_GE(goldenNames("v1.2").size(), 3u) << kGoldenDir;
   EXPECT_GE(goldenNames("invalid").size(), 10u) << kGoldenDir;
 }
 
@@ -224,6 +225,7 @@ std::vector<std::string> inFolder(const std::string& sub) {
 
 INSTANTIATE_TEST_SUITE_P(V1_0, ValidGolden, ::testing::ValuesIn(inFolder("v1.0")), paramName);
 INSTANTIATE_TEST_SUITE_P(V1_1, ValidGolden, ::testing::ValuesIn(inFolder("v1.1")), paramName);
+INSTANTIATE_TEST_SUITE_P(V1_2, ValidGolden, ::testing::ValuesIn(inFolder("v1.2")), paramName);
 
 class InvalidGolden : public ::testing::TestWithParam<std::string> {};
 

@@ -471,6 +471,39 @@ int main(int argc, char** argv) {
                "zstd", "v1.1");
   }
 
+  // v1.2: cross-level merging (XCRL beside XNOD + XLVL).
+  {
+    const auto v = sierpinskiScene(6);
+    WriteOptions opt;
+    opt.encoding = NodeEncoding::kCompactCross;
+    writeValid("sierpinski_l6_compact_cross",
+               "sierpinski_l6 merged across levels: every node is the root truncated, so only "
+               "the root is stored, the heights below are empty and its pointers reach itself",
+               6, v,
+               encodeOrDie(dagFromVoxels(6, v, unit),
+                           goldenMeta("synthetic: sierpinski", kFormatFeatureCrossLevel), opt),
+               "raw", "v1.2");
+  }
+  {
+    const auto v = selfCopyScene(6, 12, 21);
+    WriteOptions opt;
+    opt.encoding = NodeEncoding::kSymmetricCross;
+    writeValid("self_copy_l6_symmetric_cross",
+               "random shapes and, turned by a symmetry, their half-resolution copy, in the "
+               "symmetric-cross encoding: the copy's nodes are the shapes' truncated",
+               6, v,
+               encodeOrDie(dagFromVoxels(6, v, unit),
+                           goldenMeta("synthetic: self copy", kFormatFeatureCrossLevel), opt),
+               "raw", "v1.2");
+    opt.nodeCompression = SectionCompression::kZstd;
+    opt.zstdLevel = 19;
+    writeValid("self_copy_l6_symmetric_cross_zstd",
+               "self_copy_l6_symmetric_cross with XNOD compressed with zstd", 6, v,
+               encodeOrDie(dagFromVoxels(6, v, unit),
+                           goldenMeta("synthetic: self copy", kFormatFeatureCrossLevel), opt),
+               "zstd", "v1.2");
+  }
+
   makeInvalid(fewBytes, zstdBytes, fewDag);
   if (g_failures > 0) {
     std::cerr << g_failures << " golden file(s) did not behave as expected\n";
