@@ -107,7 +107,8 @@ struct WriteOptions {
   SectionCompression nodeCompression = SectionCompression::kRaw;
   /// zstd level in [1, 22] when nodeCompression is kZstd; 3 is zstd's default.
   int zstdLevel = 3;
-  /// The node encoding (lsvdag/encoding.h); svdag writes a 1.0 file.
+  /// The node encoding (lsvdag/encoding.h); svdag writes a 1.0 file, compact
+  /// and symmetric 1.1, compact-cross and symmetric-cross 1.2.
   NodeEncoding encoding = NodeEncoding::kSvdag;
   /// Threads for the encoding's passes (0: all cores); the bytes do not
   /// depend on the count.
@@ -134,7 +135,8 @@ struct LSVDAG_API FileInfo {
   int levels = 0;
   GridTransform transform;
   uint64_t voxelCount = 0;
-  /// The node encoding: NODE + LVLS (svdag) or XNOD + XLVL (compact, symmetric).
+  /// The node encoding: NODE + LVLS (svdag), XNOD + XLVL (compact, symmetric) or
+  /// XNOD + XLVL + XCRL (compact-cross, symmetric-cross).
   NodeEncoding encoding = NodeEncoding::kSvdag;
   /// The level table of the encoding (LVLS or XLVL, lsvdag/encoding.h),
   /// top-down: heights[0] is the root (height `levels`).

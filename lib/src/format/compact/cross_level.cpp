@@ -80,7 +80,10 @@ void mergeAcrossLevels(RefDag& r, bool transforms, int threads, bool everyMatch)
   // each height a, as a reference to a class of a (tr[g][id]), and the hits:
   // the nodes of a that such a truncation equals.
   std::vector<std::vector<Hit>> hits(H);
-  std::vector<std::vector<uint64_t>> realStab(H);  // per height, with transforms only
+  // Per height, with transforms only: each node's stabiliser, as an index
+  // into `stabs` (the subgroups of the 48 symmetries that occur, at most 98).
+  std::vector<std::vector<uint8_t>> realStab(H);
+  std::vector<uint64_t> stabs;
   std::vector<std::vector<Ref>> tr(H), trNext(H);
   Classes below;  // the classes of height a - 1
   for (int a = kLeafHeight; a < L; ++a) {
@@ -122,7 +125,15 @@ void mergeAcrossLevels(RefDag& r, bool transforms, int threads, bool everyMatch)
         });
       }
     }
-    if (tc > 1) realStab[static_cast<size_t>(a)] = here.stab;
+    if (tc > 1) {
+      std::vector<uint8_t>& idx = realStab[static_cast<size_t>(a)];
+      idx.resize(here.real);
+      for (uint32_t i = 0; i < here.real; ++i) {
+        const auto it = std::find(stabs.begin(), stabs.end(), here.stab[i]);
+        idx[i] = static_cast<uint8_t>(it - stabs.begin());
+        if (it == stabs.end()) stabs.push_back(here.stab[i]);
+      }
+    }
 
     // Whether class c of `here` has form f (a >= 3).
     auto isForm = [&](uint32_t c, const NodeForm& f) {
@@ -219,6 +230,8 @@ void mergeAcrossLevels(RefDag& r, bool transforms, int threads, bool everyMatch)
           }
         }
       }
+      // Height g - 1's truncations to a - 1 served height g only.
+      std::vector<Ref>().swap(tr[static_cast<size_t>(g - 1)]);
     }
     for (int g = a; g <= L; ++g) std::vector<Ref>().swap(tr[static_cast<size_t>(g)]);
     std::swap(tr, trNext);
@@ -230,7 +243,8 @@ void mergeAcrossLevels(RefDag& r, bool transforms, int threads, bool everyMatch)
 
   // Stage 2, top-down: which nodes are kept, and where the removed ones go.
   std::vector<std::vector<uint8_t>> kept(H);
-  std::vector<std::vector<Ref>> redirect(H);  // level 0: not redirected
+  // Per height, the removed nodes (ascending) and where their references go.
+  std::vector<std::vector<std::pair<uint32_t, Ref>>> redirect(H);
   kept[static_cast<size_t>(L)].assign(1, 1);
   for (int a = L - 1; a >= kLeafHeight; --a) {
     const size_t as = static_cast<size_t>(a);
@@ -264,16 +278,15 @@ void mergeAcrossLevels(RefDag& r, bool transforms, int threads, bool everyMatch)
       if (x.height != y.height) return x.height < y.height;
       return x.target < y.target;
     });
-    redirect[as].assign(n, Ref{});
-    kept[as] = reached;
+    kept[as] = std::move(reached);
     for (size_t i = 0; i < hs.size();) {
       size_t j = i;
       while (j < hs.size() && hs[j].node == hs[i].node) ++j;
       const uint32_t node = hs[i].node;
-      if (reached[node] && worth(node)) {
+      if (kept[as][node] && worth(node)) {
         for (size_t k = i; k < j; ++k) {
           if (kept[hs[k].height][hs[k].target]) {
-            redirect[as][node] = Ref{hs[k].target, hs[k].transform, hs[k].height};
+            redirect[as].emplace_back(node, Ref{hs[k].target, hs[k].transform, hs[k].height});
             kept[as][node] = 0;
             break;
           }
@@ -297,15 +310,20 @@ void mergeAcrossLevels(RefDag& r, bool transforms, int threads, bool everyMatch)
   }
   auto rewrite = [&](int h, Ref c) {
     const size_t down = static_cast<size_t>(h - 1);
-    const Ref to = redirect[down][c.id];
-    if (to.level == 0) return Ref{renumber[down][c.id], c.transform};
+    if (renumber[down][c.id] != UINT32_MAX) return Ref{renumber[down][c.id], c.transform};
+    const auto& removed = redirect[down];
+    const Ref to = std::lower_bound(removed.begin(), removed.end(), c.id,
+                                    [](const std::pair<uint32_t, Ref>& e, uint32_t id) {
+                                      return e.first < id;
+                                    })
+                       ->second;
     // c = t · A with T(X, h - 1) = u · A: c = (t ∘ s ∘ u⁻¹) · T(X, h - 1)
     // for every s in A's stabiliser; the smallest index is kept.
     const Transform t = Transform::fromIndex(c.transform);
     const Transform ui = Transform::fromIndex(to.transform).inverse();
     uint8_t best = static_cast<uint8_t>(t.compose(ui).index());
     if (tc > 1) {
-      const uint64_t stab = realStab[down][c.id];
+      const uint64_t stab = stabs[realStab[down][c.id]];
       for (uint64_t s = stab & (stab - 1); s != 0; s &= s - 1) {
         best =
             std::min(best, static_cast<uint8_t>(
@@ -314,26 +332,29 @@ void mergeAcrossLevels(RefDag& r, bool transforms, int threads, bool everyMatch)
     }
     return Ref{renumber[to.level][to.id], best, to.level};
   };
+  // In place: the kept nodes move down over the removed ones.
   {
-    std::vector<uint64_t> leaves;
+    size_t w = 0;
     for (size_t i = 0; i < r.leaves.size(); ++i) {
-      if (kept[kLeafHeight][i]) leaves.push_back(r.leaves[i]);
+      if (kept[kLeafHeight][i]) r.leaves[w++] = r.leaves[i];
     }
-    r.leaves = std::move(leaves);
+    r.leaves.resize(w);
   }
   for (int h = kLeafHeight + 1; h <= L; ++h) {
-    const RefLevel& in = r.level(h);
-    RefLevel out;
+    RefLevel& lv = r.level(h);
     const std::vector<uint8_t>& k = kept[static_cast<size_t>(h)];
-    for (uint32_t i = 0; i < in.nodeCount(); ++i) {
+    const uint32_t n = lv.nodeCount();
+    uint32_t w = 0, cw = 0;
+    for (uint32_t i = 0; i < n; ++i) {
+      const uint32_t b = lv.firstChild[i], e = lv.firstChild[i + 1];  // before w + 1 <= i + 1
       if (!k[i]) continue;
-      out.masks.push_back(in.masks[i]);
-      for (uint32_t c = in.firstChild[i]; c < in.firstChild[i + 1]; ++c) {
-        out.children.push_back(rewrite(h, in.children[c]));
-      }
-      out.firstChild.push_back(static_cast<uint32_t>(out.children.size()));
+      lv.masks[w] = lv.masks[i];
+      for (uint32_t c = b; c < e; ++c) lv.children[cw++] = rewrite(h, lv.children[c]);
+      lv.firstChild[++w] = cw;
     }
-    r.level(h) = std::move(out);
+    lv.masks.resize(w);
+    lv.firstChild.resize(w + 1);
+    lv.children.resize(cw);
   }
 }
 
