@@ -5,9 +5,11 @@ time and rays/s; prints Markdown tables and writes a TSV (and a PNG with
 
 Sizes are each encoding's node section plus its level table
 (`lsvdag-info --json` bytes_by_encoding): the paper tool's accounting for its
-own encodings (node data only, no file headers). "symmetry alone" is the
-symmetry pass without pointer compression (bytes_symmetry_alone: the svdag
-layout of the symmetry-reduced DAG). The tool's figures below are
+own encodings (node data only, no file headers); for the -cross encodings
+plus their XCRL section. "symmetry alone" is the symmetry pass without pointer
+compression (bytes_symmetry_alone: the svdag layout of the symmetry-reduced
+DAG); "cross-level alone" the cross-level pass without either, every match
+taken (bytes_cross_level_alone, the same svdag-word accounting). The tool's figures below are
 its stats.txt lines for the same voxel sets: its .svdag files of bunny and
 dragon at L = 12 (in the data folder as *-L12-paper-tool.svdag.zst), whose
 voxels are ours exactly; the lossy rows run our lossy pass (paper defaults) on
@@ -16,6 +18,7 @@ those voxels.
   /usr/bin/python3 tests/benchmarks/bench_encodings.py --data DIR \
       [--bin build/release/apps] [--models bunny.obj ...] [--levels 12 13] \
       [--plot-model dragon.ply --plot-levels 10 11 12 13 14 15 16 --memory-limit 4G] \
+      [--plot-encodings compact-cross symmetric-cross] \
       [--rays 5] [--tsv docs/encodings.tsv] [--png docs/encodings-dragon.png]
 
 DIR holds the models (tests/benchmarks/SOURCES.md: where to get each).
@@ -33,7 +36,8 @@ sys.dont_write_bytecode = True  # no __pycache__ in the source tree
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from bench_lossy import add_data_argument, find_binary, find_data  # noqa: E402  (shared checks)
 
-ENCODINGS = ["svdag", "compact", "symmetric"]
+ENCODINGS = ["svdag", "compact", "symmetric", "compact-cross", "symmetric-cross"]
+SMALLEST = "symmetric-cross"
 # The paper tool's stats.txt on the same voxel sets (bytes: SVDAG, ESVDAG, SSVDAG).
 TOOL = {
     ("bunny", "lossless"): (22168236, 14562836, 11004384),
@@ -76,12 +80,13 @@ class Tools:
         return int(m.group(1)) if m else 0
 
 
-def encode_all(tools, src, tmp, stem, extra=(), memory_limit=None):
+def encode_all(tools, src, tmp, stem, extra=(), memory_limit=None, encodings=ENCODINGS):
     """Converts src to each encoding; returns {encoding: (bytes, seconds, peak RSS MiB, path)}
     and lsvdag-info's JSON of the svdag file, whose bytes_by_encoding gives every
     encoding's bytes at once (tests/format check that they are those of the files)."""
     runs = {}
-    for enc in ENCODINGS:
+    encodings = ["svdag"] + [e for e in encodings if e != "svdag"]
+    for enc in encodings:
         out = os.path.join(tmp, f"{stem}-{enc}.lsvdag")
         cmd = [tools.convert, "-q", src, out, "--encoding", enc] + list(extra)
         if memory_limit:
@@ -89,7 +94,7 @@ def encode_all(tools, src, tmp, stem, extra=(), memory_limit=None):
         _, wall, rss = run(cmd, timed=True)
         runs[enc] = (wall, rss, out)
     info = tools.info_json(runs["svdag"][2])
-    res = {e: (info["bytes_by_encoding"][e],) + runs[e] for e in ENCODINGS}
+    res = {e: (info["bytes_by_encoding"][e],) + runs.get(e, (0.0, 0.0, None)) for e in ENCODINGS}
     return res, info
 
 
@@ -103,6 +108,8 @@ def main():
     ap.add_argument("--levels", nargs="*", type=int, default=[12, 13])
     ap.add_argument("--plot-model", default="dragon.ply")
     ap.add_argument("--plot-levels", nargs="*", type=int, default=[])
+    ap.add_argument("--plot-encodings", nargs="*", default=ENCODINGS, choices=ENCODINGS,
+                    help="encodings the plot levels convert to (time, RSS); bytes are all given")
     ap.add_argument("--memory-limit", default="4G")
     ap.add_argument("--rays", type=int, default=5, help="render runs per file (best of)")
     ap.add_argument("--no-tool-scenes", action="store_true",
@@ -114,19 +121,20 @@ def main():
     a = ap.parse_args()
     if a.png_from:
         with open(a.png_from) as f:
-            next(f)
-            pts = [line.rstrip("\n").split("\t") for line in f]
-        draw(a.png, a.plot_model, [(int(p[1]), int(p[4]), int(p[5]), int(p[6]))
-                                   for p in pts if p[0] == a.plot_model and p[2] == "lossless"])
+            head = next(f).rstrip("\n").split("\t")
+            pts = [dict(zip(head, line.rstrip("\n").split("\t"))) for line in f]
+        draw(a.png, a.plot_model, [(int(p["levels"]),) + tuple(int(p[e]) for e in ENCODINGS)
+                                   for p in pts if p["model"] == a.plot_model and p["kind"] == "lossless"])
         return
     a.data = find_data(a.data)
     tools = Tools(a.bin)
     rows = []
     with tempfile.TemporaryDirectory() as tmp:
         print("## The paper tool's voxel sets, L = 12 (bytes: node section + level table)\n")
-        print("| scene | exact error | svdag | compact | symmetry alone | symmetric | tool SVDAG | tool ESVDAG "
-              "| tool SSVDAG | symmetric / tool SSVDAG | symmetric / svdag |")
-        print("|---|---|---|---|---|---|---|---|---|---|---|")
+        print("| scene | exact error | svdag | compact | symmetric | compact-cross | symmetric-cross "
+              "| symmetry alone | cross-level alone | tool SVDAG | tool ESVDAG | tool SSVDAG "
+              f"| {SMALLEST} / tool SSVDAG | {SMALLEST} / svdag |")
+        print("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|")
         timing = []
         for model in [] if a.no_tool_scenes else ["bunny", "dragon"]:
             z = os.path.join(a.data, f"{model}-L12-paper-tool.svdag.zst")
@@ -143,10 +151,12 @@ def main():
                 res, info = encode_all(tools, src, tmp, f"{model}-{kind}")
                 err = float(info["metadata"].get("error", "0"))
                 t = TOOL[(model, kind)]
-                sym = res["symmetric"][0]
-                print(f"| {model} {kind} | {100 * err:.3f} % | {res['svdag'][0]:,} | {res['compact'][0]:,} | "
-                      f"{info['bytes_symmetry_alone']:,} | {sym:,} | {t[0]:,} | {t[1]:,} | {t[2]:,} | {sym / t[2]:.3f} | {sym / res['svdag'][0]:.3f} |")
-                rows.append((model, 12, kind, err, res["svdag"][0], res["compact"][0], sym))
+                small = res[SMALLEST][0]
+                cells = " | ".join(f"{res[e][0]:,}" for e in ENCODINGS)
+                print(f"| {model} {kind} | {100 * err:.3f} % | {cells} | {info['bytes_symmetry_alone']:,} | "
+                      f"{info['bytes_cross_level_alone']:,} | {t[0]:,} | {t[1]:,} | {t[2]:,} | "
+                      f"{small / t[2]:.3f} | {small / res['svdag'][0]:.3f} |")
+                rows.append((model, 12, kind, err) + tuple(res[e][0] for e in ENCODINGS))
                 if kind == "lossless":
                     timing.append((model, res))
                     # Rays/s, interleaved, best of N.
@@ -156,18 +166,20 @@ def main():
                             best[e] = max(best[e], tools.rays_per_second(res[e][3]))
                     timing[-1] = (model, res, best)
         print("\n## Encoding time and traversal, L = 12 lossless (convert .lsvdag -> .lsvdag)\n")
-        print("| scene | svdag s | compact s | symmetric s | symmetric - svdag s | peak RSS symmetric MiB "
-              "| rays/s svdag | rays/s compact | rays/s symmetric | symmetric / svdag |")
-        print("|---|---|---|---|---|---|---|---|---|---|")
+        print("| scene | " + " | ".join(f"{e} s" for e in ENCODINGS) +
+              f" | {SMALLEST} - svdag s | peak RSS {SMALLEST} MiB | " +
+              " | ".join(f"rays/s {e}" for e in ENCODINGS) + f" | {SMALLEST} / svdag |")
+        print("|---" * (2 * len(ENCODINGS) + 4) + "|")
         for model, res, best in timing:
-            print(f"| {model} | {res['svdag'][1]:.2f} | {res['compact'][1]:.2f} | {res['symmetric'][1]:.2f} | "
-                  f"{res['symmetric'][1] - res['svdag'][1]:.2f} | {res['symmetric'][2]:.0f} | {best['svdag']:,} | "
-                  f"{best['compact']:,} | {best['symmetric']:,} | {best['symmetric'] / max(best['svdag'], 1):.3f} |")
+            print(f"| {model} | " + " | ".join(f"{res[e][1]:.2f}" for e in ENCODINGS) +
+                  f" | {res[SMALLEST][1] - res['svdag'][1]:.2f} | {res[SMALLEST][2]:.0f} | " +
+                  " | ".join(f"{best[e]:,}" for e in ENCODINGS) +
+                  f" | {best[SMALLEST] / max(best['svdag'], 1):.3f} |")
 
         if a.models:
             print("\n## Other models (our voxelization), bytes per encoding\n")
-            print("| model | L | kind | exact error | svdag | compact | symmetric | symmetric / svdag |")
-            print("|---|---|---|---|---|---|---|---|")
+            print("| model | L | kind | exact error | " + " | ".join(ENCODINGS) + f" | {SMALLEST} / svdag |")
+            print("|---" * (len(ENCODINGS) + 5) + "|")
         for model in a.models:
             mesh = os.path.join(a.data, model)
             if not os.path.exists(mesh):
@@ -181,33 +193,36 @@ def main():
                     j = tools.info_json(src)
                     b = j["bytes_by_encoding"]
                     err = float(j["metadata"].get("error", "0"))
-                    print(f"| {model} | {L} | {kind} | {100 * err:.3f} % | {b['svdag']:,} | {b['compact']:,} | "
-                          f"{b['symmetric']:,} | {b['symmetric'] / b['svdag']:.3f} |")
-                    rows.append((model, L, kind, err, b["svdag"], b["compact"], b["symmetric"]))
+                    print(f"| {model} | {L} | {kind} | {100 * err:.3f} % | " +
+                          " | ".join(f"{b[e]:,}" for e in ENCODINGS) + f" | {b[SMALLEST] / b['svdag']:.3f} |")
+                    rows.append((model, L, kind, err) + tuple(b[e] for e in ENCODINGS))
                 for p in (base, lossy):
                     os.remove(p)
 
         plot = []
         if a.plot_levels:
             print(f"\n## {a.plot_model}, lossless, --memory-limit {a.memory_limit}: bytes, time and peak RSS per encoding\n")
-            print("| L | svdag | compact | symmetric | svdag s | compact s | symmetric s | svdag MiB | compact MiB | symmetric MiB |")
-            print("|---|---|---|---|---|---|---|---|---|---|")
+            print("| L | " + " | ".join(ENCODINGS) + " | " + " | ".join(f"{e} s" for e in a.plot_encodings) +
+                  " | " + " | ".join(f"{e} MiB" for e in a.plot_encodings) + " |")
+            print("|---" * (1 + len(ENCODINGS) + 2 * len(a.plot_encodings)) + "|")
             mesh = os.path.join(a.data, a.plot_model)
             for L in a.plot_levels:
                 base = os.path.join(tmp, f"plot-{L}.lsvdag")
                 run([tools.convert, "-q", mesh, base, "--levels", str(L), "--memory-limit", a.memory_limit])
-                res, _ = encode_all(tools, base, tmp, f"plot-{L}", memory_limit=a.memory_limit)
-                print(f"| {L} | {res['svdag'][0]:,} | {res['compact'][0]:,} | {res['symmetric'][0]:,} | "
-                      f"{res['svdag'][1]:.1f} | {res['compact'][1]:.1f} | {res['symmetric'][1]:.1f} | "
-                      f"{res['svdag'][2]:.0f} | {res['compact'][2]:.0f} | {res['symmetric'][2]:.0f} |", flush=True)
-                plot.append((L, res["svdag"][0], res["compact"][0], res["symmetric"][0]))
-                rows.append((a.plot_model, L, "lossless", 0.0, res["svdag"][0], res["compact"][0], res["symmetric"][0]))
+                res, _ = encode_all(tools, base, tmp, f"plot-{L}", memory_limit=a.memory_limit,
+                                    encodings=a.plot_encodings)
+                print(f"| {L} | " + " | ".join(f"{res[e][0]:,}" for e in ENCODINGS) + " | " +
+                      " | ".join(f"{res[e][1]:.1f}" for e in a.plot_encodings) + " | " +
+                      " | ".join(f"{res[e][2]:.0f}" for e in a.plot_encodings) + " |", flush=True)
+                plot.append((L,) + tuple(res[e][0] for e in ENCODINGS))
+                rows.append((a.plot_model, L, "lossless", 0.0) + tuple(res[e][0] for e in ENCODINGS))
                 for e in ENCODINGS:
-                    os.remove(res[e][3])
+                    if res[e][3]:
+                        os.remove(res[e][3])
                 os.remove(base)
     if a.tsv:
         with open(a.tsv, "w") as f:
-            f.write("model\tlevels\tkind\texact_error\tsvdag\tcompact\tsymmetric\n")
+            f.write("model\tlevels\tkind\texact_error\t" + "\t".join(ENCODINGS) + "\n")
             for r in rows:
                 f.write("\t".join(str(x) for x in r) + "\n")
     if a.png and plot:

@@ -38,7 +38,32 @@ struct Classes {
   uint32_t real = 0;
   std::vector<uint64_t> words;  // a = 2: the virtual leaves
   RefLevel virt;                // a >= 3: the virtual nodes
-  std::vector<uint64_t> stab;   // per class, real and virtual
+  std::vector<uint8_t> stab;    // per class, real and virtual: an index into Stabs
+};
+
+// The stabilisers that occur, each once: subgroups of the 48 symmetries (of
+// which there are 98), so a class holds a byte, not a 64-bit set.
+class Stabs {
+ public:
+  Stabs() : sets_{kIdentityOnly} {}
+  uint8_t indexOf(uint64_t stab) {
+    const auto it = std::find(sets_.begin(), sets_.end(), stab);
+    if (it != sets_.end()) return static_cast<uint8_t>(it - sets_.begin());
+    sets_.push_back(stab);
+    return static_cast<uint8_t>(sets_.size() - 1);
+  }
+  uint64_t operator[](uint8_t i) const { return sets_[i]; }
+
+ private:
+  std::vector<uint64_t> sets_;
+};
+
+// The stabilisers of a height's classes, indexed by class as
+// canonicalNode() reads them.
+struct StabsOf {
+  const std::vector<uint8_t>& index;
+  const Stabs& sets;
+  uint64_t operator[](uint32_t c) const { return sets[index[c]]; }
 };
 
 RefDag copyOf(const Dag& dag, bool consume, Dag* owned) {
@@ -83,7 +108,7 @@ void mergeAcrossLevels(RefDag& r, bool transforms, int threads, bool everyMatch)
   // Per height, with transforms only: each node's stabiliser, as an index
   // into `stabs` (the subgroups of the 48 symmetries that occur, at most 98).
   std::vector<std::vector<uint8_t>> realStab(H);
-  std::vector<uint64_t> stabs;
+  Stabs stabs;
   std::vector<std::vector<Ref>> tr(H), trNext(H);
   Classes below;  // the classes of height a - 1
   for (int a = kLeafHeight; a < L; ++a) {
@@ -91,13 +116,21 @@ void mergeAcrossLevels(RefDag& r, bool transforms, int threads, bool everyMatch)
     here.real = r.nodeCount(a);
     IdHashSet set(here.real + here.real / 2 + 16);
     // The real classes: their stabilisers, and each entered in the set.
-    here.stab.assign(here.real, kIdentityOnly);
-    if (a == kLeafHeight) {
-      if (tc > 1) {
-        parallelBlocks(here.real, kGrain, threads, [&](size_t i0, size_t i1) {
-          for (size_t i = i0; i < i1; ++i) here.stab[i] = canonicalLeaf(r.leaves[i], tc).minimisers;
+    here.stab.assign(here.real, 0);  // index 0: the identity alone
+    // A height's stabilisers, block by block: in parallel, then indexed.
+    auto stabilisers = [&](auto&& of) {
+      std::vector<uint64_t> block;
+      for (size_t b = 0; b < here.real; b += kBlock) {
+        const size_t e = std::min<size_t>(here.real, b + kBlock);
+        block.resize(e - b);
+        parallelBlocks(e - b, kGrain, threads, [&](size_t i0, size_t i1) {
+          for (size_t i = i0; i < i1; ++i) block[i] = of(b + i);
         });
+        for (size_t i = b; i < e; ++i) here.stab[i] = stabs.indexOf(block[i - b]);
       }
+    };
+    if (a == kLeafHeight) {
+      if (tc > 1) stabilisers([&](size_t i) { return canonicalLeaf(r.leaves[i], tc).minimisers; });
       for (uint32_t i = 0; i < here.real; ++i) {
         const uint64_t w = r.leaves[i];
         set.findOrInsert(mix64(w), i, [&](uint32_t c) { return r.leaves[c] == w; });
@@ -105,12 +138,10 @@ void mergeAcrossLevels(RefDag& r, bool transforms, int threads, bool everyMatch)
     } else {
       const RefLevel& lv = r.level(a);
       if (tc > 1) {
-        parallelBlocks(here.real, kGrain, threads, [&](size_t i0, size_t i1) {
-          for (size_t i = i0; i < i1; ++i) {
-            here.stab[i] =
-                canonicalNode(lv.masks[i], lv.children.data() + lv.firstChild[i], below.stab, tc)
-                    .minimisers;
-          }
+        const StabsOf stabBelow{below.stab, stabs};
+        stabilisers([&](size_t i) {
+          return canonicalNode(lv.masks[i], lv.children.data() + lv.firstChild[i], stabBelow, tc)
+              .minimisers;
         });
       }
       for (uint32_t i = 0; i < here.real; ++i) {
@@ -125,15 +156,8 @@ void mergeAcrossLevels(RefDag& r, bool transforms, int threads, bool everyMatch)
         });
       }
     }
-    if (tc > 1) {
-      std::vector<uint8_t>& idx = realStab[static_cast<size_t>(a)];
-      idx.resize(here.real);
-      for (uint32_t i = 0; i < here.real; ++i) {
-        const auto it = std::find(stabs.begin(), stabs.end(), here.stab[i]);
-        idx[i] = static_cast<uint8_t>(it - stabs.begin());
-        if (it == stabs.end()) stabs.push_back(here.stab[i]);
-      }
-    }
+    if (tc > 1) realStab[static_cast<size_t>(a)] = here.stab;
+    const StabsOf stabBelow{below.stab, stabs};
 
     // Whether class c of `here` has form f (a >= 3).
     auto isForm = [&](uint32_t c, const NodeForm& f) {
@@ -162,7 +186,7 @@ void mergeAcrossLevels(RefDag& r, bool transforms, int threads, bool everyMatch)
               u.id, normalise(static_cast<uint8_t>(Transform::fromIndex(c.transform)
                                                        .compose(Transform::fromIndex(u.transform))
                                                        .index()),
-                              below.stab[u.id])};
+                              stabBelow[u.id])};
         }
       };
       for (size_t b = 0; b < n; b += kBlock) {
@@ -193,9 +217,9 @@ void mergeAcrossLevels(RefDag& r, bool transforms, int threads, bool everyMatch)
             });
             if (id == next) {
               here.words.push_back(f.word);
-              here.stab.push_back(storedOf(f.minimisers, false).stab);
+              here.stab.push_back(stabs.indexOf(storedOf(f.minimisers, false).stab));
             }
-            out[i] = referenceTo(id, f.minimisers, 0, here.stab[id]);
+            out[i] = referenceTo(id, f.minimisers, 0, stabs[here.stab[id]]);
           }
         } else {
           std::vector<NodeForm> forms(e - b);
@@ -204,7 +228,7 @@ void mergeAcrossLevels(RefDag& r, bool transforms, int threads, bool everyMatch)
             for (size_t i = i0; i < i1; ++i) {
               const uint32_t id = static_cast<uint32_t>(b + i);
               kidsOf(id, kids);
-              forms[i] = canonicalNode(lv.masks[id], kids.data(), below.stab, tc);
+              forms[i] = canonicalNode(lv.masks[id], kids.data(), stabBelow, tc);
             }
           });
           for (size_t i = b; i < e; ++i) {
@@ -217,9 +241,9 @@ void mergeAcrossLevels(RefDag& r, bool transforms, int threads, bool everyMatch)
               here.virt.children.insert(here.virt.children.end(), f.kids.begin(),
                                         f.kids.begin() + f.count);
               here.virt.firstChild.push_back(static_cast<uint32_t>(here.virt.children.size()));
-              here.stab.push_back(storedOf(f.minimisers, false).stab);
+              here.stab.push_back(stabs.indexOf(storedOf(f.minimisers, false).stab));
             }
-            out[i] = referenceTo(id, f.minimisers, 0, here.stab[id]);
+            out[i] = referenceTo(id, f.minimisers, 0, stabs[here.stab[id]]);
           }
         }
         for (size_t i = b; i < e; ++i) {

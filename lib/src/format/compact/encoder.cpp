@@ -146,40 +146,46 @@ Result<EncodedNodes> layOut(const D& r, bool transforms, bool cross) {
 
   // Cross-level entries: per height, the nodes a cross-level reference
   // reaches, in stored order; numbered top-down over the heights.
-  std::vector<std::vector<uint32_t>> entryOf(H);  // per height, per id: entry index or UINT32_MAX
+  // Per height, the reached ids ascending with their entry indices (few:
+  // looked up by binary search).
+  std::vector<std::vector<std::pair<uint32_t, uint32_t>>> entryOf(H);
   std::vector<std::vector<uint32_t>> entries(H);  // per height: ids, in stored order
   std::vector<uint64_t> entriesFrom(H + 1, 0);    // entries of heights above h: [h] = first of h
   if (cross) {
-    std::vector<std::vector<uint8_t>> reached(H);
+    std::vector<std::vector<uint32_t>> reached(H);
     for (int h = kLeafHeight + 1; h <= L; ++h) {
       for (const auto& child : r.level(h).children) {
         const Ref c = refOf(child);
-        if (c.level == 0) continue;
-        auto& m = reached[c.level];
-        if (m.empty()) m.assign(r.nodeCount(c.level), 0);
-        m[c.id] = 1;
+        if (c.level != 0) reached[c.level].push_back(c.id);
       }
     }
     uint64_t next = 0;
     for (int g = L; g > kLeafHeight; --g) {
       const size_t gs = static_cast<size_t>(g);
       entriesFrom[gs] = next;
-      if (reached[gs].empty()) continue;
-      entryOf[gs].assign(r.nodeCount(g), UINT32_MAX);
+      std::vector<uint32_t>& ids = reached[gs];
+      if (ids.empty()) continue;
+      std::sort(ids.begin(), ids.end());
+      ids.erase(std::unique(ids.begin(), ids.end()), ids.end());
       for (const uint32_t id : order[gs]) {
-        if (!reached[gs][id]) continue;
-        entryOf[gs][id] = static_cast<uint32_t>(next++);
+        if (!std::binary_search(ids.begin(), ids.end(), id)) continue;
+        entryOf[gs].emplace_back(id, static_cast<uint32_t>(next++));
         entries[gs].push_back(id);
       }
+      std::sort(entryOf[gs].begin(), entryOf[gs].end());
     }
     entriesFrom[kLeafHeight] = next;
   }
+  auto entryIndex = [&](Ref c) -> uint64_t {
+    const auto& e = entryOf[c.level];
+    return std::lower_bound(e.begin(), e.end(), std::make_pair(c.id, uint32_t{0}))->second;
+  };
 
   // The target of `c` held at height h: an offset into height h - 1, or past
   // its extent the cross-level entry's index.
   auto targetOf = [&](int h, Ref c) {
     if (c.level == 0) return uint64_t{pos[static_cast<size_t>(h - 1)][c.id]};
-    return extent[static_cast<size_t>(h - 1)] + entryOf[c.level][c.id];
+    return extent[static_cast<size_t>(h - 1)] + entryIndex(c);
   };
   auto valueOf = [&](int h, Ref c) { return targetOf(h, c) * radix + c.transform; };
   // The code of pointer `c` held at height h (whose table and widths are

@@ -104,7 +104,10 @@ inline int compareForms(const NodeForm& a, const NodeForm& b) {
 
 // `kids` in octant order of `mask`, each mapped to its class below; the form
 // of the node under transform t.
-inline void transformed(uint8_t mask, const Ref* kids, const std::vector<uint64_t>& stabBelow,
+// `stabBelow[id]` is the stabiliser of class id of the height below (a
+// std::vector<uint64_t>, or anything indexed the same way).
+template <class Stabs>
+void transformed(uint8_t mask, const Ref* kids, const Stabs& stabBelow,
                         int t, NodeForm& out) {
   const Transform tt = Transform::fromIndex(t);
   std::array<Ref, 8> at{};
@@ -124,7 +127,8 @@ inline void transformed(uint8_t mask, const Ref* kids, const std::vector<uint64_
   }
 }
 
-inline NodeForm canonicalNode(uint8_t mask, const Ref* kids, const std::vector<uint64_t>& stabBelow,
+template <class Stabs>
+NodeForm canonicalNode(uint8_t mask, const Ref* kids, const Stabs& stabBelow,
                               int transforms) {
   uint8_t best = 0xFF;
   uint64_t candidates = 0;
