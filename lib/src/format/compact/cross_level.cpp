@@ -32,13 +32,14 @@ struct Hit {
   uint8_t transform = 0;
 };
 
-// The classes of the truncations to one height a: the stored nodes of height
-// a (ids below `real`) and then the truncations equal to none of them.
+// A truncation equal to no node of its height: then neither is any
+// truncation it is a child of, since a node's children are nodes.
+constexpr uint32_t kNone = UINT32_MAX;
+
+// The nodes of one height a, which truncations are compared with.
 struct Classes {
   uint32_t real = 0;
-  std::vector<uint64_t> words;  // a = 2: the virtual leaves
-  RefLevel virt;                // a >= 3: the virtual nodes
-  std::vector<uint8_t> stab;    // per class, real and virtual: an index into Stabs
+  std::vector<uint8_t> stab;  // per node: an index into Stabs
 };
 
 // The stabilisers that occur, each once: subgroups of the 48 symmetries (of
@@ -102,8 +103,8 @@ void mergeAcrossLevels(RefDag& r, bool transforms, int threads, bool everyMatch)
   const size_t H = static_cast<size_t>(L + 1);
 
   // Stage 1, bottom-up: the truncation of every node of a greater height to
-  // each height a, as a reference to a class of a (tr[g][id]), and the hits:
-  // the nodes of a that such a truncation equals.
+  // each height a, as a reference to the node of a it equals (tr[g][id]; kNone
+  // if none), and the hits: those nodes, with the node truncated.
   std::vector<std::vector<Hit>> hits(H);
   // Per height, with transforms only: each node's stabiliser, as an index
   // into `stabs` (the subgroups of the 48 symmetries that occur, at most 98).
@@ -159,20 +160,20 @@ void mergeAcrossLevels(RefDag& r, bool transforms, int threads, bool everyMatch)
     if (tc > 1) realStab[static_cast<size_t>(a)] = here.stab;
     const StabsOf stabBelow{below.stab, stabs};
 
-    // Whether class c of `here` has form f (a >= 3).
+    // Whether node c of height a has form f (a >= 3).
     auto isForm = [&](uint32_t c, const NodeForm& f) {
-      const RefLevel& lv = c < here.real ? r.level(a) : here.virt;
-      const uint32_t k = c < here.real ? c : c - here.real;
-      return lv.masks[k] == f.mask && std::equal(f.kids.begin(), f.kids.begin() + f.count,
-                                                 lv.children.begin() + lv.firstChild[k]);
+      const RefLevel& lv = r.level(a);
+      return lv.masks[c] == f.mask && std::equal(f.kids.begin(), f.kids.begin() + f.count,
+                                                 lv.children.begin() + lv.firstChild[c]);
     };
 
     for (int g = a + 1; g <= L; ++g) {
       const RefLevel& lv = r.level(g);
       const uint32_t n = lv.nodeCount();
       std::vector<Ref>& out = trNext[static_cast<size_t>(g)];
-      out.assign(n, Ref{});
-      // The children of node i of height g as references to classes of a - 1.
+      out.assign(n, Ref{kNone, 0});
+      // The children of node i of height g as references to classes of
+      // a - 1; false when one is no class.
       auto kidsOf = [&](uint32_t i, std::array<Ref, 8>& kids) {
         const uint32_t b = lv.firstChild[i];
         for (uint32_t k = b; k < lv.firstChild[i + 1]; ++k) {
@@ -182,12 +183,14 @@ void mergeAcrossLevels(RefDag& r, bool transforms, int threads, bool everyMatch)
             continue;
           }
           const Ref u = tr[static_cast<size_t>(g - 1)][c.id];
+          if (u.id == kNone) return false;
           kids[k - b] = Ref{
               u.id, normalise(static_cast<uint8_t>(Transform::fromIndex(c.transform)
                                                        .compose(Transform::fromIndex(u.transform))
                                                        .index()),
                               stabBelow[u.id])};
         }
+        return true;
       };
       for (size_t b = 0; b < n; b += kBlock) {
         const size_t e = std::min<size_t>(n, b + kBlock);
@@ -211,15 +214,11 @@ void mergeAcrossLevels(RefDag& r, bool transforms, int threads, bool everyMatch)
           });
           for (size_t i = b; i < e; ++i) {
             const LeafForm& f = forms[i - b];
-            const uint32_t next = here.real + static_cast<uint32_t>(here.words.size());
-            const uint32_t id = set.findOrInsert(mix64(f.word), next, [&](uint32_t c) {
-              return (c < here.real ? r.leaves[c] : here.words[c - here.real]) == f.word;
-            });
-            if (id == next) {
-              here.words.push_back(f.word);
-              here.stab.push_back(stabs.indexOf(storedOf(f.minimisers, false).stab));
+            const uint32_t id =
+                set.find(mix64(f.word), [&](uint32_t c) { return r.leaves[c] == f.word; });
+            if (id != IdHashSet::kEmpty) {
+              out[i] = referenceTo(id, f.minimisers, 0, stabs[here.stab[id]]);
             }
-            out[i] = referenceTo(id, f.minimisers, 0, stabs[here.stab[id]]);
           }
         } else {
           std::vector<NodeForm> forms(e - b);
@@ -227,28 +226,25 @@ void mergeAcrossLevels(RefDag& r, bool transforms, int threads, bool everyMatch)
             std::array<Ref, 8> kids{};
             for (size_t i = i0; i < i1; ++i) {
               const uint32_t id = static_cast<uint32_t>(b + i);
-              kidsOf(id, kids);
-              forms[i] = canonicalNode(lv.masks[id], kids.data(), stabBelow, tc);
+              if (kidsOf(id, kids)) {
+                forms[i] = canonicalNode(lv.masks[id], kids.data(), stabBelow, tc);
+              } else {
+                forms[i].mask = 0;  // no class
+              }
             }
           });
           for (size_t i = b; i < e; ++i) {
             const NodeForm& f = forms[i - b];
-            const uint32_t next = here.real + here.virt.nodeCount();
-            const uint32_t id =
-                set.findOrInsert(hashForm(f), next, [&](uint32_t c) { return isForm(c, f); });
-            if (id == next) {
-              here.virt.masks.push_back(f.mask);
-              here.virt.children.insert(here.virt.children.end(), f.kids.begin(),
-                                        f.kids.begin() + f.count);
-              here.virt.firstChild.push_back(static_cast<uint32_t>(here.virt.children.size()));
-              here.stab.push_back(stabs.indexOf(storedOf(f.minimisers, false).stab));
+            if (f.mask == 0) continue;
+            const uint32_t id = set.find(hashForm(f), [&](uint32_t c) { return isForm(c, f); });
+            if (id != IdHashSet::kEmpty) {
+              out[i] = referenceTo(id, f.minimisers, 0, stabs[here.stab[id]]);
             }
-            out[i] = referenceTo(id, f.minimisers, 0, stabs[here.stab[id]]);
           }
         }
         for (size_t i = b; i < e; ++i) {
           const Ref t = out[i];
-          if (t.id < here.real) {
+          if (t.id != kNone) {
             hits[static_cast<size_t>(a)].push_back(
                 Hit{t.id, static_cast<uint32_t>(i), static_cast<uint8_t>(g), t.transform});
           }
