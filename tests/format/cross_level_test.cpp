@@ -263,6 +263,28 @@ TEST(CrossLevel, TakingEveryMatchLeavesNoNodeEqualToATruncationAbove) {
       }
       // The voxels are unchanged.
       EXPECT_TRUE(test::sameDag(detail::compact::expand(r), dag));
+      if (!transforms) {
+        // The merge on the Dag itself (compact-cross's) gives the same nodes,
+        // its cross-level references in side tables.
+        Dag d = dag;
+        std::vector<std::vector<detail::compact::Ref>> side;
+        detail::compact::mergeAcrossLevels(d, side, 2, /*everyMatch=*/true);
+        EXPECT_EQ(d.leaves, r.leaves);
+        for (int h = kLeafHeight + 1; h <= r.levels; ++h) {
+          const auto& want = r.level(h);
+          const InteriorLevel& got = d.level(h);
+          ASSERT_EQ(got.masks, want.masks) << "height " << h;
+          ASSERT_EQ(got.firstChild, want.firstChild) << "height " << h;
+          for (size_t k = 0; k < got.children.size(); ++k) {
+            const uint32_t c = got.children[k];
+            const detail::compact::Ref ref =
+                (c & detail::compact::kCrossBit) != 0
+                    ? side[static_cast<size_t>(h)][c & ~detail::compact::kCrossBit]
+                    : detail::compact::Ref{c, 0};
+            ASSERT_TRUE(ref == want.children[k]) << "height " << h << " child " << k;
+          }
+        }
+      }
       // No stored node below the root equals (up to a symmetry) the
       // truncation of a stored node of a greater height.
       Truncations tr(r);

@@ -86,11 +86,12 @@ Result<uint64_t> symmetryAloneBytes(const Dag& input, int threads) {
 Result<uint64_t> crossLevelAloneBytes(const Dag& input, int threads) {
   Dag reduced;
   LSVDAG_ASSIGN_OR_RETURN(const Dag* dag, sizable(input, "crossLevelAloneBytes", reduced));
-  detail::compact::RefDag ref = detail::compact::refDagOf(*dag);
-  detail::compact::mergeAcrossLevels(ref, false, threads, /*everyMatch=*/true);
-  uint64_t words = 2 * uint64_t{ref.nodeCount(kLeafHeight)};
-  for (int h = kLeafHeight + 1; h <= ref.levels; ++h) {
-    words += ref.nodeCount(h) + ref.level(h).children.size();
+  Dag merged = *dag;
+  std::vector<std::vector<detail::compact::Ref>> cross;
+  detail::compact::mergeAcrossLevels(merged, cross, threads, /*everyMatch=*/true);
+  uint64_t words = 2 * uint64_t{merged.nodeCount(kLeafHeight)};
+  for (int h = kLeafHeight + 1; h <= merged.levels; ++h) {
+    words += merged.nodeCount(h) + merged.level(h).children.size();
   }
   return 4 * words + levelTableBytes(dag->levels);
 }

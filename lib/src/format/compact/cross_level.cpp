@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <array>
+#include <type_traits>
 
 #include "core/bits.h"
 #include "core/id_hash_set.h"
@@ -67,39 +68,66 @@ struct StabsOf {
   uint64_t operator[](uint32_t c) const { return sets[index[c]]; }
 };
 
-RefDag copyOf(const Dag& dag, bool consume, Dag* owned) {
+// With `owned` (which is `dag`), its arrays are moved or freed height by height.
+RefDag copyOf(const Dag& dag, Dag* owned) {
   RefDag r;
   r.levels = dag.levels;
-  r.leaves = dag.leaves;
-  if (consume) std::vector<uint64_t>().swap(owned->leaves);
+  r.leaves = owned != nullptr ? std::move(owned->leaves) : dag.leaves;
   r.interior.resize(dag.interior.size());
   for (int h = kLeafHeight + 1; h <= dag.levels; ++h) {
     const InteriorLevel& in = dag.level(h);
     RefLevel& out = r.level(h);
-    out.masks = in.masks;
-    out.firstChild = in.firstChild;
     out.children.resize(in.children.size());
     for (size_t k = 0; k < in.children.size(); ++k) out.children[k] = Ref{in.children[k], 0};
-    if (consume) owned->level(h) = InteriorLevel{};
+    if (owned != nullptr) {
+      out.masks = std::move(owned->level(h).masks);
+      out.firstChild = std::move(owned->level(h).firstChild);
+      owned->level(h) = InteriorLevel{};
+    } else {
+      out.masks = in.masks;
+      out.firstChild = in.firstChild;
+    }
   }
   return r;
 }
 
+// Child k of a level as a reference: a Dag's (an id, the identity) or a
+// RefDag's.
+Ref refAt(const InteriorLevel& lv, uint32_t k) { return Ref{lv.children[k], 0}; }
+Ref refAt(const RefLevel& lv, uint32_t k) { return lv.children[k]; }
+
+// The merge over a RefDag, or a Dag whose rewritten cross-level references
+// go to `side` (cross_level.h).
+template <class D>
+void merge(D& r, int tc, int threads, bool everyMatch, std::vector<std::vector<Ref>>* side);
+
 }  // namespace
 
-RefDag refDagOf(const Dag& dag) { return copyOf(dag, false, nullptr); }
+RefDag refDagOf(const Dag& dag) { return copyOf(dag, nullptr); }
 
 RefDag refDagOf(Dag&& dag) {
-  RefDag r = copyOf(dag, true, &dag);
+  RefDag r = copyOf(dag, &dag);
   dag = Dag{};
   return r;
 }
 
 void mergeAcrossLevels(RefDag& r, bool transforms, int threads, bool everyMatch) {
+  merge(r, transforms ? kTransforms : 1, threads, everyMatch, nullptr);
+}
+
+void mergeAcrossLevels(Dag& dag, std::vector<std::vector<Ref>>& cross, int threads,
+                       bool everyMatch) {
+  cross.assign(static_cast<size_t>(std::max(dag.levels, 0) + 1), {});
+  merge(dag, 1, threads, everyMatch, &cross);
+}
+
+namespace {
+
+template <class D>
+void merge(D& r, int tc, int threads, bool everyMatch, std::vector<std::vector<Ref>>* side) {
   threads = resolveThreads(threads);
   const int L = r.levels;
   if (r.levels < kMinLevels || r.level(r.levels).nodeCount() == 0) return;
-  const int tc = transforms ? kTransforms : 1;
   const size_t H = static_cast<size_t>(L + 1);
 
   // Stage 1, bottom-up: the truncation of every node of a greater height to
@@ -137,23 +165,31 @@ void mergeAcrossLevels(RefDag& r, bool transforms, int threads, bool everyMatch)
         set.findOrInsert(mix64(w), i, [&](uint32_t c) { return r.leaves[c] == w; });
       }
     } else {
-      const RefLevel& lv = r.level(a);
-      if (tc > 1) {
-        const StabsOf stabBelow{below.stab, stabs};
-        stabilisers([&](size_t i) {
-          return canonicalNode(lv.masks[i], lv.children.data() + lv.firstChild[i], stabBelow, tc)
-              .minimisers;
-        });
-      }
-      for (uint32_t i = 0; i < here.real; ++i) {
+      const auto& lv = r.level(a);
+      // Node i's form as it is stored (its references canonical already).
+      auto formOf = [&](uint32_t i) {
         NodeForm f;
         f.mask = lv.masks[i];
         f.count = static_cast<uint8_t>(lv.firstChild[i + 1] - lv.firstChild[i]);
-        std::copy(lv.children.begin() + lv.firstChild[i],
-                  lv.children.begin() + lv.firstChild[i + 1], f.kids.begin());
+        for (uint32_t k = 0; k < f.count; ++k) f.kids[k] = refAt(lv, lv.firstChild[i] + k);
+        return f;
+      };
+      if (tc > 1) {
+        const StabsOf stabBelow{below.stab, stabs};
+        stabilisers([&](size_t i) {
+          const NodeForm f = formOf(static_cast<uint32_t>(i));
+          return canonicalNode(f.mask, f.kids.data(), stabBelow, tc).minimisers;
+        });
+      }
+      for (uint32_t i = 0; i < here.real; ++i) {
+        const NodeForm f = formOf(i);
         set.findOrInsert(hashForm(f), i, [&](uint32_t c) {
-          return lv.masks[c] == f.mask && std::equal(f.kids.begin(), f.kids.begin() + f.count,
-                                                     lv.children.begin() + lv.firstChild[c]);
+          const uint32_t b = lv.firstChild[c];
+          if (lv.masks[c] != f.mask || lv.firstChild[c + 1] - b != f.count) return false;
+          for (uint32_t k = 0; k < f.count; ++k) {
+            if (!(refAt(lv, b + k) == f.kids[k])) return false;
+          }
+          return true;
         });
       }
     }
@@ -162,13 +198,17 @@ void mergeAcrossLevels(RefDag& r, bool transforms, int threads, bool everyMatch)
 
     // Whether node c of height a has form f (a >= 3).
     auto isForm = [&](uint32_t c, const NodeForm& f) {
-      const RefLevel& lv = r.level(a);
-      return lv.masks[c] == f.mask && std::equal(f.kids.begin(), f.kids.begin() + f.count,
-                                                 lv.children.begin() + lv.firstChild[c]);
+      const auto& lv = r.level(a);
+      const uint32_t b = lv.firstChild[c];
+      if (lv.masks[c] != f.mask || lv.firstChild[c + 1] - b != f.count) return false;
+      for (uint32_t k = 0; k < f.count; ++k) {
+        if (!(refAt(lv, b + k) == f.kids[k])) return false;
+      }
+      return true;
     };
 
     for (int g = a + 1; g <= L; ++g) {
-      const RefLevel& lv = r.level(g);
+      const auto& lv = r.level(g);
       const uint32_t n = lv.nodeCount();
       std::vector<Ref>& out = trNext[static_cast<size_t>(g)];
       out.assign(n, Ref{kNone, 0});
@@ -177,7 +217,7 @@ void mergeAcrossLevels(RefDag& r, bool transforms, int threads, bool everyMatch)
       auto kidsOf = [&](uint32_t i, std::array<Ref, 8>& kids) {
         const uint32_t b = lv.firstChild[i];
         for (uint32_t k = b; k < lv.firstChild[i + 1]; ++k) {
-          const Ref c = lv.children[k];
+          const Ref c = refAt(lv, k);
           if (g - 1 == a - 1) {
             kids[k - b] = c;
             continue;
@@ -204,7 +244,7 @@ void mergeAcrossLevels(RefDag& r, bool transforms, int threads, bool everyMatch)
               const uint8_t m = lv.masks[id];
               for (uint32_t k = lv.firstChild[id]; k < lv.firstChild[id + 1]; ++k, ++o) {
                 while (!(m >> o & 1)) ++o;
-                const Ref c = lv.children[k];
+                const Ref c = refAt(lv, k);
                 const uint8_t occ = g - 1 == kLeafHeight ? leafOccupancy(r.leaves[c.id])
                                                          : r.level(g - 1).masks[c.id];
                 w |= uint64_t{Transform::fromIndex(c.transform).mask(occ)} << (8 * o);
@@ -271,13 +311,13 @@ void mergeAcrossLevels(RefDag& r, bool transforms, int threads, bool everyMatch)
     const uint32_t n = r.nodeCount(a);
     std::vector<uint8_t> reached(n, 0);
     std::vector<uint32_t> uses(n, 0);
-    const RefLevel& up = r.level(a + 1);
+    const auto& up = r.level(a + 1);
     const std::vector<uint8_t>& upKept = kept[as + 1];
     for (uint32_t p = 0; p < up.nodeCount(); ++p) {
       if (!upKept[p]) continue;
       for (uint32_t k = up.firstChild[p]; k < up.firstChild[p + 1]; ++k) {
-        reached[up.children[k].id] = 1;
-        ++uses[up.children[k].id];
+        reached[refAt(up, k).id] = 1;
+        ++uses[refAt(up, k).id];
       }
     }
     // Whether removing node i pays: its weight (a leaf's 8 bytes, or a
@@ -332,10 +372,9 @@ void mergeAcrossLevels(RefDag& r, bool transforms, int threads, bool everyMatch)
     const size_t down = static_cast<size_t>(h - 1);
     if (renumber[down][c.id] != UINT32_MAX) return Ref{renumber[down][c.id], c.transform};
     const auto& removed = redirect[down];
-    const Ref to = std::lower_bound(removed.begin(), removed.end(), c.id,
-                                    [](const std::pair<uint32_t, Ref>& e, uint32_t id) {
-                                      return e.first < id;
-                                    })
+    const Ref to = std::lower_bound(
+                       removed.begin(), removed.end(), c.id,
+                       [](const std::pair<uint32_t, Ref>& e, uint32_t id) { return e.first < id; })
                        ->second;
     // c = t · A with T(X, h - 1) = u · A: c = (t ∘ s ∘ u⁻¹) · T(X, h - 1)
     // for every s in A's stabiliser; the smallest index is kept.
@@ -361,7 +400,7 @@ void mergeAcrossLevels(RefDag& r, bool transforms, int threads, bool everyMatch)
     r.leaves.resize(w);
   }
   for (int h = kLeafHeight + 1; h <= L; ++h) {
-    RefLevel& lv = r.level(h);
+    auto& lv = r.level(h);
     const std::vector<uint8_t>& k = kept[static_cast<size_t>(h)];
     const uint32_t n = lv.nodeCount();
     uint32_t w = 0, cw = 0;
@@ -369,7 +408,18 @@ void mergeAcrossLevels(RefDag& r, bool transforms, int threads, bool everyMatch)
       const uint32_t b = lv.firstChild[i], e = lv.firstChild[i + 1];  // before w + 1 <= i + 1
       if (!k[i]) continue;
       lv.masks[w] = lv.masks[i];
-      for (uint32_t c = b; c < e; ++c) lv.children[cw++] = rewrite(h, lv.children[c]);
+      for (uint32_t c = b; c < e; ++c) {
+        const Ref to = rewrite(h, refAt(lv, c));
+        if constexpr (std::is_same_v<D, RefDag>) {
+          lv.children[cw++] = to;
+        } else if (to.level == 0) {
+          lv.children[cw++] = to.id;
+        } else {
+          auto& mine = (*side)[static_cast<size_t>(h)];
+          lv.children[cw++] = kCrossBit | static_cast<uint32_t>(mine.size());
+          mine.push_back(to);
+        }
+      }
       lv.firstChild[++w] = cw;
     }
     lv.masks.resize(w);
@@ -377,5 +427,7 @@ void mergeAcrossLevels(RefDag& r, bool transforms, int threads, bool everyMatch)
     lv.children.resize(cw);
   }
 }
+
+}  // namespace
 
 }  // namespace lsvdag::detail::compact

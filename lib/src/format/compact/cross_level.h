@@ -9,6 +9,8 @@
 // bytes are non-zero).
 #pragma once
 
+#include <vector>
+
 #include "format/compact/symmetry.h"
 #include "lsvdag/dag.h"
 
@@ -33,6 +35,14 @@ RefDag refDagOf(Dag&& dag);
 /// in its order. The voxel set is unchanged. The result does not depend on
 /// `threads`.
 void mergeAcrossLevels(RefDag& r, bool transforms, int threads, bool everyMatch = false);
+
+/// The same for the compact-cross variant on a Dag (exact matches), whose
+/// references stay ids: a child with kCrossBit set is the cross-level
+/// reference cross[h][child & ~kCrossBit] of its height h (`cross` is
+/// resized to levels + 1). Every height must have fewer than 2^31 nodes.
+void mergeAcrossLevels(Dag& dag, std::vector<std::vector<Ref>>& cross, int threads,
+                       bool everyMatch = false);
+constexpr uint32_t kCrossBit = 0x80000000u;
 
 /// The occupancy of a leaf word as a child mask: bit b set where byte b is
 /// not zero.

@@ -27,9 +27,14 @@ Ref refOfKey(uint64_t k) {
              static_cast<uint8_t>(rest >> 32)};
 }
 
-// A child entry of a RefDag (a reference) or of a Dag (an id, the identity).
-Ref refOf(Ref r) { return r; }
-Ref refOf(uint32_t id) { return Ref{id, 0}; }
+// A child entry of a RefDag (a reference) or of a Dag (an id, the identity,
+// or with kCrossBit and the Dag's cross-level side table `side` of the
+// height, one of its entries).
+Ref refOf(Ref r, const std::vector<Ref>* /*side*/ = nullptr) { return r; }
+Ref refOf(uint32_t id, const std::vector<Ref>* side = nullptr) {
+  if (side != nullptr && (id & kCrossBit) != 0) return (*side)[id & ~kCrossBit];
+  return Ref{id, 0};
+}
 
 // The table of the pointers of `parents` (into a height of `below` nodes):
 // the most used (target, transform) pairs, at least kMinTableUses uses each,
@@ -49,7 +54,7 @@ struct TableChoice {
 };
 
 template <class Level>
-TableChoice chooseTable(const Level& parents, uint32_t below) {
+TableChoice chooseTable(const Level& parents, uint32_t below, const std::vector<Ref>* side) {
   TableChoice c;
   // Only targets with many uses can hold a pair of the table: a target used
   // T times has a pair used at least T / 48 times, so the 256th most used pair
@@ -58,7 +63,7 @@ TableChoice chooseTable(const Level& parents, uint32_t below) {
   // Cross-level references (few) are all candidates.
   std::vector<uint32_t> total(below, 0);
   for (const auto& child : parents.children) {
-    const Ref r = refOf(child);
+    const Ref r = refOf(child, side);
     if (r.level == 0) ++total[r.id];
   }
   uint64_t bound = kMinTableUses;
@@ -76,7 +81,7 @@ TableChoice chooseTable(const Level& parents, uint32_t below) {
   }
   std::vector<uint64_t> keys;
   for (const auto& child : parents.children) {
-    const Ref r = refOf(child);
+    const Ref r = refOf(child, side);
     if (r.level != 0 || total[r.id] >= bound) keys.push_back(keyOf(r));
   }
   std::sort(keys.begin(), keys.end());
@@ -105,7 +110,7 @@ TableChoice chooseTable(const Level& parents, uint32_t below) {
   }
   c.directUses.assign(below, 0);
   for (const auto& child : parents.children) {
-    const Ref r = refOf(child);
+    const Ref r = refOf(child, side);
     if (r.level == 0 && c.find(r) < 0) ++c.directUses[r.id];
   }
   return c;
@@ -125,7 +130,12 @@ std::vector<uint32_t> storedOrder(const std::vector<uint32_t>& uses) {
 // With `cross`, references may be cross-level (Ref::level) and the XCRL
 // bytes are laid out too.
 template <class D>
-Result<EncodedNodes> layOut(const D& r, bool transforms, bool cross) {
+Result<EncodedNodes> layOut(const D& r, bool transforms, bool cross,
+                            const std::vector<std::vector<Ref>>* sides = nullptr) {
+  // The cross-level side table of height h (a Dag merged across levels).
+  auto sideOf = [&](int h) -> const std::vector<Ref>* {
+    return sides != nullptr ? &(*sides)[static_cast<size_t>(h)] : nullptr;
+  };
   const int L = r.levels;
   const uint64_t radix = transforms ? kRadixTransforms : kRadixPlain;
   const size_t H = static_cast<size_t>(L + 1);
@@ -139,7 +149,7 @@ Result<EncodedNodes> layOut(const D& r, bool transforms, bool cross) {
   // Tables and orders depend on the references alone, not on positions.
   for (int h = kLeafHeight; h < L; ++h) {
     const size_t hs = static_cast<size_t>(h);
-    tables[hs + 1] = chooseTable(r.level(h + 1), r.nodeCount(h));
+    tables[hs + 1] = chooseTable(r.level(h + 1), r.nodeCount(h), sideOf(h + 1));
     order[hs] = storedOrder(tables[hs + 1].directUses);
   }
   order[static_cast<size_t>(L)] = {0};
@@ -155,7 +165,7 @@ Result<EncodedNodes> layOut(const D& r, bool transforms, bool cross) {
     std::vector<std::vector<uint32_t>> reached(H);
     for (int h = kLeafHeight + 1; h <= L; ++h) {
       for (const auto& child : r.level(h).children) {
-        const Ref c = refOf(child);
+        const Ref c = refOf(child, sideOf(h));
         if (c.level != 0) reached[c.level].push_back(c.id);
       }
     }
@@ -201,7 +211,8 @@ Result<EncodedNodes> layOut(const D& r, bool transforms, bool cross) {
     uint64_t size = kHeaderBytes;
     int index = 0;
     for (uint32_t k = lv.firstChild[id]; k < lv.firstChild[id + 1]; ++k) {
-      size += widths[static_cast<size_t>(h)].of(pointerCode(h, refOf(lv.children[k]), &index));
+      size += widths[static_cast<size_t>(h)].of(
+          pointerCode(h, refOf(lv.children[k], sideOf(h)), &index));
     }
     return size;
   };
@@ -212,7 +223,7 @@ Result<EncodedNodes> layOut(const D& r, bool transforms, bool cross) {
       // Widths of the direct pointers of height h.
       uint64_t hist[9] = {};
       for (const auto& child : r.level(h).children) {
-        const Ref c = refOf(child);
+        const Ref c = refOf(child, sideOf(h));
         if (tables[hs].find(c) < 0) ++hist[bytesFor(valueOf(h, c))];
       }
       for (const Ref e : tables[hs].entries) {
@@ -311,7 +322,7 @@ Result<EncodedNodes> layOut(const D& r, bool transforms, bool cross) {
       const uint8_t m = lv.masks[id];
       for (uint32_t k = lv.firstChild[id]; k < lv.firstChild[id + 1]; ++k) {
         while (!(m >> o & 1)) ++o;
-        const Ref c = refOf(lv.children[k]);
+        const Ref c = refOf(lv.children[k], sideOf(h));
         int index = 0;
         const uint8_t code = pointerCode(h, c, &index);
         header = static_cast<uint16_t>(header | code << (2 * o));
@@ -352,9 +363,13 @@ Result<EncodedNodes> encodeNodes(const Dag& dag, NodeEncoding encoding, int thre
     if (transforms) return layOut(reduceSymmetric(dag, threads), true, false);
     return layOut(dag, false, false);
   }
-  RefDag r = transforms ? reduceSymmetric(dag, threads) : refDagOf(dag);
-  mergeAcrossLevels(r, transforms, threads);
-  return layOut(r, transforms, true);
+  if (!transforms) {
+    Dag copy = dag;
+    return encodeNodes(std::move(copy), encoding, threads);
+  }
+  RefDag r = reduceSymmetric(dag, threads);
+  mergeAcrossLevels(r, true, threads);
+  return layOut(r, true, true);
 }
 
 Result<EncodedNodes> encodeNodes(Dag&& dag, NodeEncoding encoding, int threads) {
@@ -365,9 +380,24 @@ Result<EncodedNodes> encodeNodes(Dag&& dag, NodeEncoding encoding, int threads) 
     dag = Dag{};
     return out;
   }
-  RefDag r = transforms ? reduceSymmetric(std::move(dag), threads) : refDagOf(std::move(dag));
-  mergeAcrossLevels(r, transforms, threads);
-  return layOut(r, transforms, true);
+  if (!transforms) {
+    // On the Dag itself: its references stay 4-byte ids, the few cross-level
+    // ones in side tables.
+    for (int h = kLeafHeight; h <= dag.levels; ++h) {
+      if (dag.nodeCount(h) >= kCrossBit) {
+        return outOfRange("compact encoding: height " + std::to_string(h) +
+                          " has 2^31 nodes or more");
+      }
+    }
+    std::vector<std::vector<Ref>> sides;
+    mergeAcrossLevels(dag, sides, threads);
+    Result<EncodedNodes> out = layOut(dag, false, true, &sides);
+    dag = Dag{};
+    return out;
+  }
+  RefDag r = reduceSymmetric(std::move(dag), threads);
+  mergeAcrossLevels(r, true, threads);
+  return layOut(r, true, true);
 }
 
 }  // namespace lsvdag::detail::compact
