@@ -194,6 +194,24 @@ void merge(D& r, int tc, int threads, bool everyMatch, std::vector<std::vector<R
       }
     }
     if (tc > 1) realStab[static_cast<size_t>(a)] = here.stab;
+    // Whether removing node i of height a pays: its weight (a leaf's 8
+    // bytes, or a header and two bytes per child) against a byte more per
+    // reference (a cross-level pointer is long; all references from height
+    // a + 1 count, kept or not) and two for its entry. Only those get hits.
+    std::vector<uint8_t> worthy(here.real, 1);
+    if (!everyMatch) {
+      std::vector<uint32_t> uses(here.real, 0);
+      const auto& up = r.level(a + 1);
+      for (uint32_t k = 0; k < up.children.size(); ++k) ++uses[refAt(up, k).id];
+      for (uint32_t i = 0; i < here.real; ++i) {
+        const uint64_t w =
+            a == kLeafHeight
+                ? uint64_t{kWeightLeaf}
+                : kWeightHeader + uint64_t{kWeightChild} *
+                                      (r.level(a).firstChild[i + 1] - r.level(a).firstChild[i]);
+        worthy[i] = uint64_t{uses[i]} + kWeightEntry < w;
+      }
+    }
     const StabsOf stabBelow{below.stab, stabs};
 
     // Whether node c of height a has form f (a >= 3).
@@ -284,7 +302,7 @@ void merge(D& r, int tc, int threads, bool everyMatch, std::vector<std::vector<R
         }
         for (size_t i = b; i < e; ++i) {
           const Ref t = out[i];
-          if (t.id != kNone) {
+          if (t.id != kNone && worthy[t.id]) {
             hits[static_cast<size_t>(a)].push_back(
                 Hit{t.id, static_cast<uint32_t>(i), static_cast<uint8_t>(g), t.transform});
           }
@@ -310,28 +328,14 @@ void merge(D& r, int tc, int threads, bool everyMatch, std::vector<std::vector<R
     const size_t as = static_cast<size_t>(a);
     const uint32_t n = r.nodeCount(a);
     std::vector<uint8_t> reached(n, 0);
-    std::vector<uint32_t> uses(n, 0);
     const auto& up = r.level(a + 1);
     const std::vector<uint8_t>& upKept = kept[as + 1];
     for (uint32_t p = 0; p < up.nodeCount(); ++p) {
       if (!upKept[p]) continue;
       for (uint32_t k = up.firstChild[p]; k < up.firstChild[p + 1]; ++k) {
         reached[refAt(up, k).id] = 1;
-        ++uses[refAt(up, k).id];
       }
     }
-    // Whether removing node i pays: its weight (a leaf's 8 bytes, or a
-    // header and two bytes per child) against a byte more per reference
-    // (a cross-level pointer is long) and two for its entry.
-    auto worth = [&](uint32_t i) {
-      if (everyMatch) return true;
-      const uint64_t w =
-          a == kLeafHeight
-              ? uint64_t{kWeightLeaf}
-              : kWeightHeader + uint64_t{kWeightChild} *
-                                    (r.level(a).firstChild[i + 1] - r.level(a).firstChild[i]);
-      return uint64_t{uses[i]} + kWeightEntry < w;
-    };
     std::vector<Hit>& hs = hits[as];
     std::sort(hs.begin(), hs.end(), [](const Hit& x, const Hit& y) {
       if (x.node != y.node) return x.node < y.node;
@@ -343,7 +347,7 @@ void merge(D& r, int tc, int threads, bool everyMatch, std::vector<std::vector<R
       size_t j = i;
       while (j < hs.size() && hs[j].node == hs[i].node) ++j;
       const uint32_t node = hs[i].node;
-      if (kept[as][node] && worth(node)) {
+      if (kept[as][node]) {  // hits are recorded only for nodes worth removing
         for (size_t k = i; k < j; ++k) {
           if (kept[hs[k].height][hs[k].target]) {
             redirect[as].emplace_back(node, Ref{hs[k].target, hs[k].transform, hs[k].height});

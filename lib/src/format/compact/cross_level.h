@@ -24,9 +24,9 @@ RefDag refDagOf(Dag&& dag);
 
 /// Merges `r` (a RefDag from reduceSymmetric() with `transforms`, from
 /// refDagOf() without) across heights, in canonical form (§12.2): top-down,
-/// a node A of height a, reached from the nodes kept at height a + 1 by u
-/// references, is removed when the truncation to height a of a node kept at
-/// a greater height equals it (up to a symmetry with `transforms`, else
+/// a node A of height a, reached from the nodes kept at height a + 1 and
+/// referenced u times by all of height a + 1 (kept or not), is removed when the truncation to
+/// height a of a node kept at a greater height equals it (up to a symmetry with `transforms`, else
 /// exactly) and u + 2 is less than A's weight (8 for a leaf, 2 + 2 per child
 /// for an interior node; with `everyMatch`, always). The references to it go
 /// to the smallest such height, then the smallest such node, as cross-level
