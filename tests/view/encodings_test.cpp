@@ -58,6 +58,18 @@ void compareViews(const DagView& want, const DagView& got, const ViewScene& scen
   }
 }
 
+// Points, a box and rays over the whole scene, answers unchecked: on a
+// damaged file only the reads matter (AddressSanitizer checks them).
+void queryEverywhere(const DagView& view, const ViewScene& scene, Rng& rng) {
+  const uint32_t side = 1u << scene.levels;
+  for (int i = 0; i < 50; ++i) {
+    (void)view.contains(rng.below(side), rng.below(side), rng.below(side),
+                        static_cast<int>(rng.below(3)));
+  }
+  (void)view.countInBox({0, 0, 0}, {side, side, side});
+  for (const Ray& r : testing::randomRays(rng, scene, 30)) (void)view.castRay(r);
+}
+
 TEST(ViewEncodings, EveryEncodingAnswersAsTheSvdagView) {
   for (int L = 3; L <= 7; ++L) {
     SCOPED_TRACE("L " + std::to_string(L));
@@ -167,13 +179,7 @@ TEST(ViewEncodings, DamagedCompactFilesGiveWrongAnswersNeverBadReads) {
         continue;
       }
       ++opened;
-      const uint32_t side = 1u << scene.levels;
-      for (int i = 0; i < 50; ++i) {
-        (void)view->contains(rng.below(side), rng.below(side), rng.below(side),
-                             static_cast<int>(rng.below(3)));
-      }
-      (void)view->countInBox({0, 0, 0}, {side, side, side});
-      for (const Ray& r : testing::randomRays(rng, scene, 30)) (void)view->castRay(r);
+      queryEverywhere(*view, scene, rng);
     }
     EXPECT_GT(opened, 100);
   }
@@ -214,13 +220,7 @@ TEST(ViewEncodings, HostileCrossLevelEntriesGiveWrongAnswersNeverBadReads) {
         continue;
       }
       ++opened;
-      const uint32_t side = 1u << scene.levels;
-      for (int i = 0; i < 50; ++i) {
-        (void)view->contains(rng.below(side), rng.below(side), rng.below(side),
-                             static_cast<int>(rng.below(3)));
-      }
-      (void)view->countInBox({0, 0, 0}, {side, side, side});
-      for (const Ray& r : testing::randomRays(rng, scene, 30)) (void)view->castRay(r);
+      queryEverywhere(*view, scene, rng);
       // The whole-file decoder rejects what the view reads without checking.
       EXPECT_FALSE(decodeFile(b.data(), b.size()));
     }

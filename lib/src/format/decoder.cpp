@@ -137,43 +137,32 @@ Status FileDecoder::decodeNodes(Dag& dag) {
 // ---------------------------------------------------------------------------
 // Canonical form (docs/architecture.md §Canonical form)
 
+Status FileDecoder::sameAsCanonical(size_t index, const Payload& p,
+                                    const std::vector<uint8_t>& want) const {
+  const std::string name = info_.sections[index].tag + " section";
+  const uint64_t n = std::min<uint64_t>(want.size(), p.size);
+  for (uint64_t i = 0; i < n; ++i) {
+    if (want[static_cast<size_t>(i)] != p.data[i]) {
+      return corrupt(name + ": not in canonical form: byte " + at(index, i) +
+                     " differs from the canonical encoding of the same voxels (" +
+                     hexShortText(p.data[i]) + ", expected " +
+                     hexShortText(want[static_cast<size_t>(i)]) + ")");
+    }
+  }
+  if (want.size() != p.size) {
+    return corrupt(name + ": not in canonical form: " + num(p.size) +
+                   " bytes, the canonical encoding of the same voxels has " + num(want.size()));
+  }
+  return Status::ok();
+}
+
 Status FileDecoder::checkCompactCanonical(const Dag& dag) const {
-  const size_t ni = static_cast<size_t>(nodes_);
   Result<compact::EncodedNodes> again = compact::encodeNodes(dag, info_.encoding, 0);
   if (!again) return corrupt("XNOD section: " + again.status().message());
   if (cross_ >= 0) {
-    const std::vector<uint8_t>& c = again->cross;
-    const size_t ci = static_cast<size_t>(cross_);
-    const uint64_t n = std::min<uint64_t>(c.size(), crossBytes_.size);
-    for (uint64_t i = 0; i < n; ++i) {
-      if (c[static_cast<size_t>(i)] != crossBytes_.data[i]) {
-        return corrupt("XCRL section: not in canonical form: byte " + at(ci, i) +
-                       " differs from the canonical encoding of the same voxels (" +
-                       hexShortText(crossBytes_.data[i]) + ", expected " +
-                       hexShortText(c[static_cast<size_t>(i)]) + ")");
-      }
-    }
-    if (c.size() != crossBytes_.size) {
-      return corrupt("XCRL section: not in canonical form: " + num(crossBytes_.size) +
-                     " bytes, the canonical encoding of the same voxels has " + num(c.size()));
-    }
+    LSVDAG_RETURN_IF_ERROR(sameAsCanonical(static_cast<size_t>(cross_), crossBytes_, again->cross));
   }
-  const Payload& p = compactNodes_;
-  const std::vector<uint8_t>& b = again->bytes;
-  const uint64_t n = std::min<uint64_t>(b.size(), p.size);
-  for (uint64_t i = 0; i < n; ++i) {
-    if (b[static_cast<size_t>(i)] != p.data[i]) {
-      return corrupt("XNOD section: not in canonical form: byte " + at(ni, i) +
-                     " differs from the canonical encoding of the same voxels (" +
-                     hexShortText(p.data[i]) + ", expected " +
-                     hexShortText(b[static_cast<size_t>(i)]) + ")");
-    }
-  }
-  if (b.size() != p.size) {
-    return corrupt("XNOD section: not in canonical form: " + num(p.size) +
-                   " bytes, the canonical encoding of the same voxels has " + num(b.size()));
-  }
-  return Status::ok();
+  return sameAsCanonical(static_cast<size_t>(nodes_), compactNodes_, again->bytes);
 }
 
 Status FileDecoder::canonicalDefect(const Dag& dag, const CanonicalDefect& d,

@@ -59,6 +59,9 @@ class FileDecoder {
   Status decodeGrid(const Payload& p);
   Status decodeLevels(const Payload& p);
   Status decodeMeta(const Payload& p);
+  /// kOk when the decoded bytes `p` of section `index` are `want`, else the
+  /// first differing byte as a canonical-form defect.
+  Status sameAsCanonical(size_t index, const Payload& p, const std::vector<uint8_t>& want) const;
   int findSection(const char* tag) const;
   /// "at byte N" of node `node` of height `height` of a decoded `dag`.
   std::string nodeAt(const Dag& dag, int height, uint32_t node) const;
