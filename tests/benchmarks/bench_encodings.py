@@ -240,7 +240,7 @@ def draw(png, model, plot):
         ax.plot([p[0] for p in plot], [p[i + 1] for p in plot], marker="o", label=e)
     ax.set_yscale("log")
     ax.set_xlabel("levels L")
-    ax.set_ylabel("bytes (node section + level table)")
+    ax.set_ylabel("bytes (node section + level table, + XCRL)")
     ax.set_title(f"{model}, lossless")
     ax.grid(True, which="both", alpha=0.3)
     ax.legend()
