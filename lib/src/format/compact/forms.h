@@ -107,8 +107,7 @@ inline int compareForms(const NodeForm& a, const NodeForm& b) {
 // `stabBelow[id]` is the stabiliser of class id of the height below (a
 // std::vector<uint64_t>, or anything indexed the same way).
 template <class Stabs>
-void transformed(uint8_t mask, const Ref* kids, const Stabs& stabBelow,
-                        int t, NodeForm& out) {
+void transformed(uint8_t mask, const Ref* kids, const Stabs& stabBelow, int t, NodeForm& out) {
   const Transform tt = Transform::fromIndex(t);
   std::array<Ref, 8> at{};
   int k = 0;
@@ -128,8 +127,7 @@ void transformed(uint8_t mask, const Ref* kids, const Stabs& stabBelow,
 }
 
 template <class Stabs>
-NodeForm canonicalNode(uint8_t mask, const Ref* kids, const Stabs& stabBelow,
-                              int transforms) {
+NodeForm canonicalNode(uint8_t mask, const Ref* kids, const Stabs& stabBelow, int transforms) {
   uint8_t best = 0xFF;
   uint64_t candidates = 0;
   for (int t = 0; t < transforms; ++t) {
