@@ -85,16 +85,10 @@ Status FileDecoder::decodeNodes(Dag& dag) {
   } else {
     compact::RefDag ref;
     bool transforms = false;
-    compact::CrossEntries entries;
-    const compact::CrossEntries* cross = nullptr;
+    // decodeInfo() read XCRL and placed its entries.
+    const compact::CrossEntries* cross = cross_ >= 0 ? &crossEntries_ : nullptr;
     const size_t ci = static_cast<size_t>(std::max(cross_, 0));
     auto crossAt = [&](uint64_t b) { return at(ci, b); };
-    if (cross_ >= 0) {
-      const Status st =
-          compact::checkCross(crossBytes_.data, crossBytes_.size, info_.levels, crossAt, &entries);
-      if (!st.isOk()) return corrupt(st.message());
-      cross = &entries;
-    }
     const Status st = compact::decodeNodes(
         p.data, info_.levels, info_.heights, [&](uint64_t b) { return at(ni, b); }, cross, crossAt,
         ref, &transforms);

@@ -13,6 +13,7 @@
 
 #include "core/byte_source.h"
 #include "dag/canonical.h"
+#include "format/compact/layout.h"
 #include "lsvdag/format.h"
 
 namespace lsvdag::detail {
@@ -70,9 +71,10 @@ class FileDecoder {
   FileInfo info_;
   uint32_t headerSize_ = 0;
   int grid_ = -1, levels_ = -1, nodes_ = -1, meta_ = -1, cross_ = -1;
-  std::vector<bool> verified_;  // per section: checksum checked
-  Payload compactNodes_;        // XNOD's bytes, once decodeNodes() has read them
-  Payload crossBytes_;          // XCRL's bytes, once decodeInfo() has read them
+  std::vector<bool> verified_;          // per section: checksum checked
+  Payload compactNodes_;                // XNOD's bytes, once decodeNodes() has read them
+  Payload crossBytes_;                  // XCRL's bytes, once decodeInfo() has read them
+  compact::CrossEntries crossEntries_;  // and its entries, placed and checked there
 };
 
 /// Message text shared by the decoder's files.

@@ -70,30 +70,33 @@ uint64_t levelTableBytes(int levels) {
   return detail::kLevelsHeadSize + detail::kLevelRowSize * static_cast<uint64_t>(levels - 1);
 }
 
+// Bytes of the svdag layout of `d` (a RefDag, or a Dag merged across levels),
+// each reference a word wherever it goes, plus the level table: the
+// accounting of the passes alone.
+template <class D>
+uint64_t svdagLayoutBytes(const D& d) {
+  uint64_t words = 2 * uint64_t{d.nodeCount(kLeafHeight)};
+  for (int h = kLeafHeight + 1; h <= d.levels; ++h) {
+    words += d.nodeCount(h) + d.level(h).children.size();
+  }
+  return 4 * words + levelTableBytes(d.levels);
+}
+
 }  // namespace
 
 Result<uint64_t> symmetryAloneBytes(const Dag& input, int threads) {
   Dag reduced;
   LSVDAG_ASSIGN_OR_RETURN(const Dag* dag, sizable(input, "symmetryAloneBytes", reduced));
-  const detail::compact::RefDag ref = detail::compact::reduceSymmetric(*dag, threads);
-  uint64_t words = 2 * uint64_t{ref.nodeCount(kLeafHeight)};
-  for (int h = kLeafHeight + 1; h <= ref.levels; ++h) {
-    words += ref.nodeCount(h) + ref.level(h).children.size();
-  }
-  return 4 * words + levelTableBytes(dag->levels);
+  return svdagLayoutBytes(detail::compact::reduceSymmetric(*dag, threads));
 }
 
 Result<uint64_t> crossLevelAloneBytes(const Dag& input, int threads) {
   Dag reduced;
   LSVDAG_ASSIGN_OR_RETURN(const Dag* dag, sizable(input, "crossLevelAloneBytes", reduced));
-  Dag merged = *dag;
+  Dag merged = dag == &reduced ? std::move(reduced) : *dag;
   std::vector<std::vector<detail::compact::Ref>> cross;
   detail::compact::mergeAcrossLevels(merged, cross, threads, /*everyMatch=*/true);
-  uint64_t words = 2 * uint64_t{merged.nodeCount(kLeafHeight)};
-  for (int h = kLeafHeight + 1; h <= merged.levels; ++h) {
-    words += merged.nodeCount(h) + merged.level(h).children.size();
-  }
-  return 4 * words + levelTableBytes(dag->levels);
+  return svdagLayoutBytes(merged);
 }
 
 Result<uint64_t> encodedBytes(const Dag& input, NodeEncoding encoding, int threads) {

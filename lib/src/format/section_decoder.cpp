@@ -54,10 +54,9 @@ Status FileDecoder::decodeInfo() {
     // Small: read and its layout checked with the level table.
     const size_t ci = static_cast<size_t>(cross_);
     LSVDAG_RETURN_IF_ERROR(loadSection(ci, crossBytes_));
-    compact::CrossEntries entries;
     const Status st = compact::checkCross(
         crossBytes_.data, crossBytes_.size, info_.levels, [&](uint64_t b) { return at(ci, b); },
-        &entries);
+        &crossEntries_);
     if (!st.isOk()) return corrupt(st.message());
   }
   if (meta_ >= 0) {

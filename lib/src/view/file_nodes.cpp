@@ -13,6 +13,38 @@
 
 namespace lsvdag::detail {
 
+namespace {
+
+// The first `need` (at most the raw length) bytes of section `s` of the
+// file `data`: in place when it is raw, else decoded from zstd into `owned`.
+// `label` names the section in messages.
+Status sectionPrefix(const uint8_t* data, size_t size, const SectionInfo& s, uint64_t need,
+                     const char* label, const std::string& name, std::vector<uint8_t>& owned,
+                     const uint8_t** out) {
+  const std::string what = name + ": " + label + " section";
+  if (s.compression != kCompressionRaw && s.compression != kCompressionZstd) {
+    return unsupportedFormat(what + " in unknown compression method " +
+                             std::to_string(s.compression));
+  }
+  if (s.offset > size || s.storedLength > size - s.offset ||
+      (s.compression == kCompressionRaw && need > s.storedLength)) {
+    return corruptFile(what + " outside the file");
+  }
+  if (s.compression == kCompressionRaw) {
+    *out = data + s.offset;
+    return Status::ok();
+  }
+  std::string why;
+  if (!zstdDecompressPrefix(data + s.offset, static_cast<size_t>(s.storedLength), s.rawLength, need,
+                            owned, why)) {
+    return corruptFile(what + " (zstd): " + why);
+  }
+  *out = owned.data();
+  return Status::ok();
+}
+
+}  // namespace
+
 FileNodes::~FileNodes() {
   if (map != nullptr) ::munmap(map, mapSize);
 }
@@ -53,29 +85,10 @@ Status FileNodes::init(const uint8_t* data, size_t size, const std::string& name
     nodes.end[static_cast<size_t>(lv.height)] = lv.wordOffset + lv.wordCount;
     served = std::max(served, lv.wordOffset + lv.wordCount);
   }
-  const uint64_t needBytes = served * 4;
-  if (node->compression == kCompressionRaw) {
-    if (node->offset > size || node->storedLength > size - node->offset ||
-        needBytes > node->storedLength) {
-      return corruptFile(name + ": NODE section outside the file");
-    }
-    nodes.words = data + node->offset;
-    rawNodes = true;
-  } else if (node->compression == kCompressionZstd) {
-    if (node->offset > size || node->storedLength > size - node->offset) {
-      return corruptFile(name + ": NODE section outside the file");
-    }
-    // Decoding stops after the heights served; the rest of the frame is not checked.
-    std::string why;
-    if (!zstdDecompressPrefix(data + node->offset, static_cast<size_t>(node->storedLength),
-                              node->rawLength, needBytes, decoded, why)) {
-      return corruptFile(name + ": NODE section (zstd): " + why);
-    }
-    nodes.words = decoded.data();
-  } else {
-    return unsupportedFormat(name + ": NODE section in unknown compression method " +
-                             std::to_string(node->compression));
-  }
+  // Decoding stops after the heights served; the rest of the frame is not checked.
+  LSVDAG_RETURN_IF_ERROR(
+      sectionPrefix(data, size, *node, served * 4, "NODE", name, decoded, &nodes.words));
+  rawNodes = node->compression == kCompressionRaw;
   wordCount = served;
   if (isCompact) {
     // Each served interior height starts with its head and pointer table.
@@ -106,25 +119,11 @@ Status FileNodes::init(const uint8_t* data, size_t size, const std::string& name
     if (const SectionInfo* x = info.section(compact::kTagCross)) {
       // Cross-level entries: small, read whole (decodeFileInfo() checked
       // the section's checksum and layout).
-      if (x->offset > size || x->storedLength > size - x->offset) {
-        return corruptFile(name + ": XCRL section outside the file");
-      }
-      const uint8_t* bytes = data + x->offset;
-      uint64_t length = x->storedLength;
-      if (x->compression == kCompressionZstd) {
-        std::string why;
-        if (!zstdDecompressPrefix(bytes, static_cast<size_t>(x->storedLength), x->rawLength,
-                                  x->rawLength, crossDecoded, why)) {
-          return corruptFile(name + ": XCRL section (zstd): " + why);
-        }
-        bytes = crossDecoded.data();
-        length = crossDecoded.size();
-      } else if (x->compression != kCompressionRaw) {
-        return unsupportedFormat(name + ": XCRL section in unknown compression method " +
-                                 std::to_string(x->compression));
-      }
+      const uint8_t* bytes = nullptr;
+      LSVDAG_RETURN_IF_ERROR(
+          sectionPrefix(data, size, *x, x->rawLength, "XCRL", name, crossDecoded, &bytes));
       LSVDAG_RETURN_IF_ERROR(compact::checkCross(
-          bytes, length, levels, [](uint64_t b) { return "at byte " + std::to_string(b); },
+          bytes, x->rawLength, levels, [](uint64_t b) { return "at byte " + std::to_string(b); },
           &compactNodes.cross));
     }
   }

@@ -37,12 +37,6 @@ struct Hit {
 // truncation it is a child of, since a node's children are nodes.
 constexpr uint32_t kNone = UINT32_MAX;
 
-// The nodes of one height a, which truncations are compared with.
-struct Classes {
-  uint32_t real = 0;
-  std::vector<uint8_t> stab;  // per node: an index into Stabs
-};
-
 // The stabilisers that occur, each once: subgroups of the 48 symmetries (of
 // which there are 98), so a class holds a byte, not a 64-bit set.
 class Stabs {
@@ -60,8 +54,8 @@ class Stabs {
   std::vector<uint64_t> sets_;
 };
 
-// The stabilisers of a height's classes, indexed by class as
-// canonicalNode() reads them.
+// The stabilisers of a height's nodes, indexed by node as canonicalNode()
+// reads them.
 struct StabsOf {
   const std::vector<uint8_t>& index;
   const Stabs& sets;
@@ -95,6 +89,17 @@ RefDag copyOf(const Dag& dag, Dag* owned) {
 // RefDag's.
 Ref refAt(const InteriorLevel& lv, uint32_t k) { return Ref{lv.children[k], 0}; }
 Ref refAt(const RefLevel& lv, uint32_t k) { return lv.children[k]; }
+
+// Whether node c of `lv` (a Dag's or a RefDag's level) has form f.
+template <class Level>
+bool isForm(const Level& lv, uint32_t c, const NodeForm& f) {
+  const uint32_t b = lv.firstChild[c];
+  if (lv.masks[c] != f.mask || lv.firstChild[c + 1] - b != f.count) return false;
+  for (uint32_t k = 0; k < f.count; ++k) {
+    if (!(refAt(lv, b + k) == f.kids[k])) return false;
+  }
+  return true;
+}
 
 // The merge over a RefDag, or a Dag whose rewritten cross-level references
 // go to `side` (cross_level.h).
@@ -134,33 +139,34 @@ void merge(D& r, int tc, int threads, bool everyMatch, std::vector<std::vector<R
   // each height a, as a reference to the node of a it equals (tr[g][id]; kNone
   // if none), and the hits: those nodes, with the node truncated.
   std::vector<std::vector<Hit>> hits(H);
-  // Per height, with transforms only: each node's stabiliser, as an index
-  // into `stabs` (the subgroups of the 48 symmetries that occur, at most 98).
-  std::vector<std::vector<uint8_t>> realStab(H);
+  // Per height, each node's stabiliser as an index into `stabs` (the
+  // subgroups of the 48 symmetries that occur, at most 98). Stage 3 reads
+  // them only with transforms; without, each height's goes once used.
+  std::vector<std::vector<uint8_t>> stabOf(H);
   Stabs stabs;
   std::vector<std::vector<Ref>> tr(H), trNext(H);
-  Classes below;  // the classes of height a - 1
   for (int a = kLeafHeight; a < L; ++a) {
-    Classes here;
-    here.real = r.nodeCount(a);
-    IdHashSet set(here.real + here.real / 2 + 16);
-    // The real classes: their stabilisers, and each entered in the set.
-    here.stab.assign(here.real, 0);  // index 0: the identity alone
+    const uint32_t count = r.nodeCount(a);
+    IdHashSet set(count + count / 2 + 16);
+    // The nodes: their stabilisers, and each entered in the set.
+    std::vector<uint8_t>& stab = stabOf[static_cast<size_t>(a)];
+    stab.assign(count, 0);  // index 0: the identity alone
+    const StabsOf stabBelow{stabOf[static_cast<size_t>(a - 1)], stabs};
     // A height's stabilisers, block by block: in parallel, then indexed.
     auto stabilisers = [&](auto&& of) {
       std::vector<uint64_t> block;
-      for (size_t b = 0; b < here.real; b += kBlock) {
-        const size_t e = std::min<size_t>(here.real, b + kBlock);
+      for (size_t b = 0; b < count; b += kBlock) {
+        const size_t e = std::min<size_t>(count, b + kBlock);
         block.resize(e - b);
         parallelBlocks(e - b, kGrain, threads, [&](size_t i0, size_t i1) {
           for (size_t i = i0; i < i1; ++i) block[i] = of(b + i);
         });
-        for (size_t i = b; i < e; ++i) here.stab[i] = stabs.indexOf(block[i - b]);
+        for (size_t i = b; i < e; ++i) stab[i] = stabs.indexOf(block[i - b]);
       }
     };
     if (a == kLeafHeight) {
       if (tc > 1) stabilisers([&](size_t i) { return canonicalLeaf(r.leaves[i], tc).minimisers; });
-      for (uint32_t i = 0; i < here.real; ++i) {
+      for (uint32_t i = 0; i < count; ++i) {
         const uint64_t w = r.leaves[i];
         set.findOrInsert(mix64(w), i, [&](uint32_t c) { return r.leaves[c] == w; });
       }
@@ -175,35 +181,26 @@ void merge(D& r, int tc, int threads, bool everyMatch, std::vector<std::vector<R
         return f;
       };
       if (tc > 1) {
-        const StabsOf stabBelow{below.stab, stabs};
         stabilisers([&](size_t i) {
           const NodeForm f = formOf(static_cast<uint32_t>(i));
           return canonicalNode(f.mask, f.kids.data(), stabBelow, tc).minimisers;
         });
       }
-      for (uint32_t i = 0; i < here.real; ++i) {
+      for (uint32_t i = 0; i < count; ++i) {
         const NodeForm f = formOf(i);
-        set.findOrInsert(hashForm(f), i, [&](uint32_t c) {
-          const uint32_t b = lv.firstChild[c];
-          if (lv.masks[c] != f.mask || lv.firstChild[c + 1] - b != f.count) return false;
-          for (uint32_t k = 0; k < f.count; ++k) {
-            if (!(refAt(lv, b + k) == f.kids[k])) return false;
-          }
-          return true;
-        });
+        set.findOrInsert(hashForm(f), i, [&](uint32_t c) { return isForm(r.level(a), c, f); });
       }
     }
-    if (tc > 1) realStab[static_cast<size_t>(a)] = here.stab;
     // Whether removing node i of height a pays: its weight (a leaf's 8
     // bytes, or a header and two bytes per child) against a byte more per
     // reference (a cross-level pointer is long; all references from height
     // a + 1 count, kept or not) and two for its entry. Only those get hits.
-    std::vector<uint8_t> worthy(here.real, 1);
+    std::vector<uint8_t> worthy(count, 1);
     if (!everyMatch) {
-      std::vector<uint32_t> uses(here.real, 0);
+      std::vector<uint32_t> uses(count, 0);
       const auto& up = r.level(a + 1);
       for (uint32_t k = 0; k < up.children.size(); ++k) ++uses[refAt(up, k).id];
-      for (uint32_t i = 0; i < here.real; ++i) {
+      for (uint32_t i = 0; i < count; ++i) {
         const uint64_t w =
             a == kLeafHeight
                 ? uint64_t{kWeightLeaf}
@@ -212,18 +209,6 @@ void merge(D& r, int tc, int threads, bool everyMatch, std::vector<std::vector<R
         worthy[i] = uint64_t{uses[i]} + kWeightEntry < w;
       }
     }
-    const StabsOf stabBelow{below.stab, stabs};
-
-    // Whether node c of height a has form f (a >= 3).
-    auto isForm = [&](uint32_t c, const NodeForm& f) {
-      const auto& lv = r.level(a);
-      const uint32_t b = lv.firstChild[c];
-      if (lv.masks[c] != f.mask || lv.firstChild[c + 1] - b != f.count) return false;
-      for (uint32_t k = 0; k < f.count; ++k) {
-        if (!(refAt(lv, b + k) == f.kids[k])) return false;
-      }
-      return true;
-    };
 
     for (int g = a + 1; g <= L; ++g) {
       const auto& lv = r.level(g);
@@ -275,7 +260,7 @@ void merge(D& r, int tc, int threads, bool everyMatch, std::vector<std::vector<R
             const uint32_t id =
                 set.find(mix64(f.word), [&](uint32_t c) { return r.leaves[c] == f.word; });
             if (id != IdHashSet::kEmpty) {
-              out[i] = referenceTo(id, f.minimisers, 0, stabs[here.stab[id]]);
+              out[i] = referenceTo(id, f.minimisers, 0, stabs[stab[id]]);
             }
           }
         } else {
@@ -294,9 +279,10 @@ void merge(D& r, int tc, int threads, bool everyMatch, std::vector<std::vector<R
           for (size_t i = b; i < e; ++i) {
             const NodeForm& f = forms[i - b];
             if (f.mask == 0) continue;
-            const uint32_t id = set.find(hashForm(f), [&](uint32_t c) { return isForm(c, f); });
+            const uint32_t id =
+                set.find(hashForm(f), [&](uint32_t c) { return isForm(r.level(a), c, f); });
             if (id != IdHashSet::kEmpty) {
-              out[i] = referenceTo(id, f.minimisers, 0, stabs[here.stab[id]]);
+              out[i] = referenceTo(id, f.minimisers, 0, stabs[stab[id]]);
             }
           }
         }
@@ -313,11 +299,10 @@ void merge(D& r, int tc, int threads, bool everyMatch, std::vector<std::vector<R
     }
     for (int g = a; g <= L; ++g) std::vector<Ref>().swap(tr[static_cast<size_t>(g)]);
     std::swap(tr, trNext);
-    below = std::move(here);
+    if (tc == 1 && a > kLeafHeight) std::vector<uint8_t>().swap(stabOf[static_cast<size_t>(a - 1)]);
   }
   tr.clear();
   trNext.clear();
-  below = Classes{};
 
   // Stage 2, top-down: which nodes are kept, and where the removed ones go.
   std::vector<std::vector<uint8_t>> kept(H);
@@ -386,7 +371,7 @@ void merge(D& r, int tc, int threads, bool everyMatch, std::vector<std::vector<R
     const Transform ui = Transform::fromIndex(to.transform).inverse();
     uint8_t best = static_cast<uint8_t>(t.compose(ui).index());
     if (tc > 1) {
-      const uint64_t stab = stabs[realStab[down][c.id]];
+      const uint64_t stab = stabs[stabOf[down][c.id]];
       for (uint64_t s = stab & (stab - 1); s != 0; s &= s - 1) {
         best =
             std::min(best, static_cast<uint8_t>(

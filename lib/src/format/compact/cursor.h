@@ -76,7 +76,9 @@ class Cursor {
   /// composed; false when the pointer does not reach inside height h - 1 or,
   /// through a cross-level entry, a greater height.
   bool child(NodeRef n, int h, uint8_t /*mask*/, int octant, NodeRef* out) const {
-    const int g = storedHeight(n.node, h);
+    // mask() placed the node; only a file merged across levels may hold it
+    // at another height than h.
+    const int g = b_->cross.entries == nullptr ? h : storedHeight(n.node, h);
     if (g <= kLeafHeight) return false;
     const size_t hs = static_cast<size_t>(g);
     const uint8_t* node = b_->bytes + n.node;
@@ -115,7 +117,7 @@ class Cursor {
       const uint64_t j = target - extent;
       below = static_cast<size_t>(x.heightOf(j, levels_));
       target = x.offset(j);
-      if (below < hs || target >= b_->end[below] - b_->base[below]) return false;
+      if (target >= b_->end[below] - b_->base[below]) return false;
     }
     *out = NodeRef{b_->base[below] + target,
                    n.transform.compose(NodeTransform::fromIndex(static_cast<int>(t)))};
