@@ -1,7 +1,8 @@
-// The compact node encodings (format-spec §12.1): round trips of both
-// (compact, symmetric) to the identical voxels and back to the identical
-// svdag file, canonical form and full validation, exactness of the symmetry
-// search against a brute-force count of classes, and damaged files.
+// The compact node encodings (format-spec §12.1, and §12.2 for the -cross
+// variants): round trips of all four (compact, symmetric, compact-cross,
+// symmetric-cross) to the identical voxels and back to the identical svdag
+// file, canonical form and full validation, exactness of the symmetry search
+// against a brute-force count of classes, and damaged files.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -41,6 +42,8 @@ std::vector<NamedScene> scenes() {
           {"sierpinski", 6, test::sierpinskiScene(6)},
           {"shell", 7, test::sphereShellScene(7, 40, 50)},
           {"random", 7, test::randomScene(7, 3000, 5)},
+          {"self_copy", 7, test::selfCopyScene(7, 3)},
+          {"self_copy_turned", 7, test::selfCopyScene(7, 4, 21)},
           {"random_l9", 9, test::randomScene(9, 20000, 11)}};
 }
 
@@ -61,17 +64,27 @@ TEST(CompactEncodings, RoundTripToTheSameVoxelsAndBackToTheSameSvdagFile) {
     const Metadata meta{{kMetaProducer, "compact test"}};
     auto svdag = encodeFile(dag, meta);
     ASSERT_TRUE(svdag) << svdag.status().toString();
-    for (NodeEncoding e : {NodeEncoding::kCompact, NodeEncoding::kSymmetric}) {
+    for (NodeEncoding e : {NodeEncoding::kCompact, NodeEncoding::kSymmetric,
+                           NodeEncoding::kCompactCross, NodeEncoding::kSymmetricCross}) {
       SCOPED_TRACE(encodingName(e));
+      const bool cross = e == NodeEncoding::kCompactCross || e == NodeEncoding::kSymmetricCross;
       for (SectionCompression c : {SectionCompression::kRaw, SectionCompression::kZstd}) {
         auto bytes = encodeFile(dag, meta, with(e, c));
         ASSERT_TRUE(bytes) << bytes.status().toString();
         auto back = decodeFile(bytes->data(), bytes->size());
         ASSERT_TRUE(back) << back.status().toString();
-        EXPECT_EQ(back->info.version, kFormatFeatureCompactNodes);
+        EXPECT_EQ(back->info.version,
+                  cross ? kFormatFeatureCrossLevel : kFormatFeatureCompactNodes);
         EXPECT_EQ(back->info.encoding, e);
-        EXPECT_NE(back->info.section("XNOD"), nullptr);
-        EXPECT_NE(back->info.section("XLVL"), nullptr);
+        for (const char* tag : {"XNOD", "XLVL", "XCRL"}) {
+          const SectionInfo* sec = back->info.section(tag);
+          if (!cross && std::string(tag) == "XCRL") {
+            EXPECT_EQ(sec, nullptr);
+            continue;
+          }
+          ASSERT_NE(sec, nullptr) << tag;
+          EXPECT_TRUE(sec->required) << tag;
+        }
         EXPECT_EQ(back->info.section("NODE"), nullptr);
         EXPECT_EQ(back->info.section("LVLS"), nullptr);
         EXPECT_TRUE(test::sameDag(back->dag, dag));
@@ -90,8 +103,10 @@ TEST(CompactEncodings, RoundTripToTheSameVoxelsAndBackToTheSameSvdagFile) {
         auto size = encodedBytes(dag, e);
         ASSERT_TRUE(size);
         if (c == SectionCompression::kRaw) {
-          EXPECT_EQ(*size,
-                    back->info.section("XNOD")->rawLength + back->info.section("XLVL")->rawLength);
+          const SectionInfo* xcrl = back->info.section("XCRL");
+          EXPECT_EQ(*size, back->info.section("XNOD")->rawLength +
+                               back->info.section("XLVL")->rawLength +
+                               (xcrl != nullptr ? xcrl->rawLength : 0));
         }
       }
     }

@@ -1,7 +1,7 @@
-// Cross-level merging (format-spec §12.2, format 1.2): round trips of
-// compact-cross and symmetric-cross to the identical voxels and back to the
-// identical svdag file, canonical form and full validation, the merge
-// against a brute-force search of truncations, and damaged XCRL sections.
+// Cross-level merging (format-spec §12.2, format 1.2): the scenes made for
+// it merge and shrink, the merge against a brute-force search of
+// truncations, and damaged XCRL sections. (The round trips of compact-cross
+// and symmetric-cross are those of compact_test.cpp.)
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -28,24 +28,6 @@ using detail::compact::RefDag;
 using test::failsWith;
 using test::Voxel;
 
-constexpr NodeEncoding kCross[] = {NodeEncoding::kCompactCross, NodeEncoding::kSymmetricCross};
-
-struct NamedScene {
-  std::string name;
-  int levels;
-  std::vector<Voxel> voxels;
-};
-
-std::vector<NamedScene> scenes() {
-  return {{"single", 3, test::singleVoxelScene()},
-          {"few", 5, test::fewVoxelsScene()},
-          {"sierpinski", 6, test::sierpinskiScene(6)},
-          {"self_copy", 7, test::selfCopyScene(7, 3)},
-          {"self_copy_turned", 7, test::selfCopyScene(7, 4, 21)},
-          {"shell", 7, test::sphereShellScene(7, 40, 50)},
-          {"random_l9", 9, test::randomScene(9, 20000, 11)}};
-}
-
 WriteOptions with(NodeEncoding e, SectionCompression c = SectionCompression::kRaw) {
   WriteOptions w;
   w.encoding = e;
@@ -60,52 +42,6 @@ uint64_t crossEntries(const std::vector<uint8_t>& file) {
   if (x == nullptr) return 0;
   const std::vector<uint8_t> p = test::payloadOf(*x);
   return (p.size() - 8 - 4 * uint64_t{test::getLE32(p, 0)}) / 4;
-}
-
-TEST(CrossLevel, RoundTripToTheSameVoxelsAndBackToTheSameSvdagFile) {
-  for (const NamedScene& s : scenes()) {
-    SCOPED_TRACE(s.name);
-    GridTransform t;
-    t.origin = {-1, 2, 0.5};
-    t.voxelSize = 0.5;
-    const Dag dag = test::dagFromVoxels(s.levels, s.voxels, t);
-    const Metadata meta{{kMetaProducer, "cross-level test"}};
-    auto svdag = encodeFile(dag, meta);
-    ASSERT_TRUE(svdag) << svdag.status().toString();
-    for (NodeEncoding e : kCross) {
-      SCOPED_TRACE(encodingName(e));
-      for (SectionCompression c : {SectionCompression::kRaw, SectionCompression::kZstd}) {
-        auto bytes = encodeFile(dag, meta, with(e, c));
-        ASSERT_TRUE(bytes) << bytes.status().toString();
-        auto back = decodeFile(bytes->data(), bytes->size());
-        ASSERT_TRUE(back) << back.status().toString();
-        EXPECT_EQ(back->info.version, kFormatFeatureCrossLevel);
-        EXPECT_EQ(back->info.encoding, e);
-        for (const char* tag : {"XNOD", "XLVL", "XCRL"}) {
-          const SectionInfo* sec = back->info.section(tag);
-          ASSERT_NE(sec, nullptr) << tag;
-          EXPECT_TRUE(sec->required) << tag;
-        }
-        EXPECT_EQ(back->info.section("NODE"), nullptr);
-        EXPECT_TRUE(test::sameDag(back->dag, dag));
-        auto report = validateEncodedFile(bytes->data(), bytes->size(), ValidationMode::kFull);
-        EXPECT_TRUE(report) << report.status().toString();
-        auto again = encodeFile(back->dag, meta, with(e, c));
-        ASSERT_TRUE(again);
-        EXPECT_EQ(*again, *bytes);
-        auto asSvdag = encodeFile(back->dag, meta);
-        ASSERT_TRUE(asSvdag);
-        EXPECT_EQ(*asSvdag, *svdag);
-        auto size = encodedBytes(dag, e);
-        ASSERT_TRUE(size);
-        if (c == SectionCompression::kRaw) {
-          EXPECT_EQ(*size, back->info.section("XNOD")->rawLength +
-                               back->info.section("XLVL")->rawLength +
-                               back->info.section("XCRL")->rawLength);
-        }
-      }
-    }
-  }
 }
 
 TEST(CrossLevel, MergesTheScenesMadeForItAndTheyShrink) {

@@ -102,6 +102,25 @@ Metadata goldenMeta(const std::string& source, FormatVersion version = kFormatFe
       {kMetaSource, source}};
 }
 
+// A valid file of `dag` (holding `voxels`) in a compact encoding, raw or
+// with XNOD in zstd (level 19), in the folder of the encoding's version.
+void writeCompact(const std::string& name, const std::string& description,
+                  const std::vector<Voxel>& voxels, const Dag& dag, const std::string& source,
+                  NodeEncoding encoding, bool zstd) {
+  const bool cross =
+      encoding == NodeEncoding::kCompactCross || encoding == NodeEncoding::kSymmetricCross;
+  const FormatVersion version = cross ? kFormatFeatureCrossLevel : kFormatFeatureCompactNodes;
+  WriteOptions opt;
+  opt.encoding = encoding;
+  if (zstd) {
+    opt.nodeCompression = SectionCompression::kZstd;
+    opt.zstdLevel = 19;
+  }
+  writeValid(name, description, dag.levels, voxels,
+             encodeOrDie(dag, goldenMeta(source, version), opt), zstd ? "zstd" : "raw",
+             "v" + formatVersionString(version));
+}
+
 // ---------------------------------------------------------------------------
 // Invalid files
 
@@ -427,81 +446,43 @@ int main(int argc, char** argv) {
   }
 
   // v1.1: the compact encodings (XNOD + XLVL).
-  {
-    const auto v = fewVoxelsScene();
-    WriteOptions opt;
-    opt.encoding = NodeEncoding::kCompact;
-    writeValid(
-        "few_voxels_l5_compact",
-        "few_voxels_l5 in the compact encoding (pointer compression, no transforms)", 5, v,
-        encodeOrDie(fewDag,
-                    goldenMeta("synthetic: seven hand-placed voxels", kFormatFeatureCompactNodes),
-                    opt),
-        "raw", "v1.1");
-  }
-  {
-    const auto v = sierpinskiScene(6);
-    WriteOptions opt;
-    opt.encoding = NodeEncoding::kSymmetric;
-    writeValid(
-        "sierpinski_l6_symmetric",
-        "sierpinski_l6 in the symmetric encoding: pointers carry one of the 48 cube symmetries", 6,
-        v,
-        encodeOrDie(dagFromVoxels(6, v, unit),
-                    goldenMeta("synthetic: sierpinski", kFormatFeatureCompactNodes), opt),
-        "raw", "v1.1");
-  }
+  writeCompact("few_voxels_l5_compact",
+               "few_voxels_l5 in the compact encoding (pointer compression, no transforms)",
+               fewVoxelsScene(), fewDag, "synthetic: seven hand-placed voxels",
+               NodeEncoding::kCompact, false);
+  writeCompact(
+      "sierpinski_l6_symmetric",
+      "sierpinski_l6 in the symmetric encoding: pointers carry one of the 48 cube symmetries",
+      sierpinskiScene(6), dagFromVoxels(6, sierpinskiScene(6), unit), "synthetic: sierpinski",
+      NodeEncoding::kSymmetric, false);
   {
     const auto v = sphereShellScene(6, 20.0, 23.0);
-    WriteOptions opt;
-    opt.encoding = NodeEncoding::kSymmetric;
-    writeValid("sphere_shell_l6_symmetric",
-               "a sphere shell (radius 20 to 23) in a 64^3 grid in the symmetric encoding, where "
-               "one octant's subtrees serve all eight",
-               6, v,
-               encodeOrDie(dagFromVoxels(6, v, unit),
-                           goldenMeta("synthetic: sphere shell", kFormatFeatureCompactNodes), opt),
-               "raw", "v1.1");
-    opt.nodeCompression = SectionCompression::kZstd;
-    opt.zstdLevel = 19;
-    writeValid("sphere_shell_l6_symmetric_zstd",
-               "sphere_shell_l6_symmetric with XNOD compressed with zstd", 6, v,
-               encodeOrDie(dagFromVoxels(6, v, unit),
-                           goldenMeta("synthetic: sphere shell", kFormatFeatureCompactNodes), opt),
-               "zstd", "v1.1");
+    const Dag dag = dagFromVoxels(6, v, unit);
+    writeCompact("sphere_shell_l6_symmetric",
+                 "a sphere shell (radius 20 to 23) in a 64^3 grid in the symmetric encoding, "
+                 "where one octant's subtrees serve all eight",
+                 v, dag, "synthetic: sphere shell", NodeEncoding::kSymmetric, false);
+    writeCompact("sphere_shell_l6_symmetric_zstd",
+                 "sphere_shell_l6_symmetric with XNOD compressed with zstd", v, dag,
+                 "synthetic: sphere shell", NodeEncoding::kSymmetric, true);
   }
 
   // v1.2: cross-level merging (XCRL beside XNOD + XLVL).
-  {
-    const auto v = sierpinskiScene(6);
-    WriteOptions opt;
-    opt.encoding = NodeEncoding::kCompactCross;
-    writeValid("sierpinski_l6_compact_cross",
+  writeCompact("sierpinski_l6_compact_cross",
                "sierpinski_l6 merged across levels: every node is the root truncated, so only "
                "the root is stored, the heights below are empty and its pointers reach itself",
-               6, v,
-               encodeOrDie(dagFromVoxels(6, v, unit),
-                           goldenMeta("synthetic: sierpinski", kFormatFeatureCrossLevel), opt),
-               "raw", "v1.2");
-  }
+               sierpinskiScene(6), dagFromVoxels(6, sierpinskiScene(6), unit),
+               "synthetic: sierpinski", NodeEncoding::kCompactCross, false);
   {
     const auto v = selfCopyScene(6, 12, 21);
-    WriteOptions opt;
-    opt.encoding = NodeEncoding::kSymmetricCross;
-    writeValid("self_copy_l6_symmetric_cross",
-               "random shapes and, turned by a symmetry, their half-resolution copy, in the "
-               "symmetric-cross encoding: the copy's nodes are the shapes' truncated",
-               6, v,
-               encodeOrDie(dagFromVoxels(6, v, unit),
-                           goldenMeta("synthetic: self copy", kFormatFeatureCrossLevel), opt),
-               "raw", "v1.2");
-    opt.nodeCompression = SectionCompression::kZstd;
-    opt.zstdLevel = 19;
-    writeValid("self_copy_l6_symmetric_cross_zstd",
-               "self_copy_l6_symmetric_cross with XNOD compressed with zstd", 6, v,
-               encodeOrDie(dagFromVoxels(6, v, unit),
-                           goldenMeta("synthetic: self copy", kFormatFeatureCrossLevel), opt),
-               "zstd", "v1.2");
+    const Dag dag = dagFromVoxels(6, v, unit);
+    writeCompact("self_copy_l6_symmetric_cross",
+                 "random shapes and, turned by a symmetry, their half-resolution copy, in the "
+                 "symmetric-cross encoding: the copy's nodes are the shapes' truncated",
+                 v, dag, "synthetic: self copy", NodeEncoding::kSymmetricCross, false);
+    writeCompact("self_copy_l6_symmetric_cross_zstd",
+                 "self_copy_l6_symmetric_cross with XNOD compressed with zstd", v, dag,
+                 "synthetic: self copy", NodeEncoding::kSymmetricCross, true);
   }
 
   makeInvalid(fewBytes, zstdBytes, fewDag);

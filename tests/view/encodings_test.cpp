@@ -58,16 +58,24 @@ void compareViews(const DagView& want, const DagView& got, const ViewScene& scen
   }
 }
 
-// Points, a box and rays over the whole scene, answers unchecked: on a
-// damaged file only the reads matter (AddressSanitizer checks them).
-void queryEverywhere(const DagView& view, const ViewScene& scene, Rng& rng) {
+// Opens a damaged file `b` of `scene`; when it opens, queries points, a box
+// and rays over the whole scene, answers unchecked (only the reads matter:
+// AddressSanitizer checks them). A file that does not open must be refused
+// as corrupt. Returns whether it opened.
+bool openAndQuery(const std::vector<uint8_t>& b, const ViewScene& scene, Rng& rng) {
+  auto view = DagView::fromEncoded(b);
+  if (!view) {
+    EXPECT_EQ(view.status().code(), StatusCode::kCorruptFile) << view.status().toString();
+    return false;
+  }
   const uint32_t side = 1u << scene.levels;
   for (int i = 0; i < 50; ++i) {
-    (void)view.contains(rng.below(side), rng.below(side), rng.below(side),
-                        static_cast<int>(rng.below(3)));
+    (void)view->contains(rng.below(side), rng.below(side), rng.below(side),
+                         static_cast<int>(rng.below(3)));
   }
-  (void)view.countInBox({0, 0, 0}, {side, side, side});
-  for (const Ray& r : testing::randomRays(rng, scene, 30)) (void)view.castRay(r);
+  (void)view->countInBox({0, 0, 0}, {side, side, side});
+  for (const Ray& r : testing::randomRays(rng, scene, 30)) (void)view->castRay(r);
+  return true;
 }
 
 TEST(ViewEncodings, EveryEncodingAnswersAsTheSvdagView) {
@@ -173,13 +181,7 @@ TEST(ViewEncodings, DamagedCompactFilesGiveWrongAnswersNeverBadReads) {
             static_cast<size_t>(nodes->offset + rng.below(static_cast<uint32_t>(nodes->rawLength)));
         b[at] = static_cast<uint8_t>(rng.below(256));
       }
-      auto view = DagView::fromEncoded(b);
-      if (!view) {
-        EXPECT_EQ(view.status().code(), StatusCode::kCorruptFile) << view.status().toString();
-        continue;
-      }
-      ++opened;
-      queryEverywhere(*view, scene, rng);
+      if (openAndQuery(b, scene, rng)) ++opened;
     }
     EXPECT_GT(opened, 100);
   }
@@ -214,13 +216,8 @@ TEST(ViewEncodings, HostileCrossLevelEntriesGiveWrongAnswersNeverBadReads) {
       test::RawFile damaged = raw;
       test::setRawPayload(damaged.sections[damaged.indexOf("XCRL")], x);
       const std::vector<uint8_t> b = test::assembleRaw(damaged);
-      auto view = DagView::fromEncoded(b);
-      if (!view) {
-        EXPECT_EQ(view.status().code(), StatusCode::kCorruptFile) << view.status().toString();
-        continue;
-      }
+      if (!openAndQuery(b, scene, rng)) continue;
       ++opened;
-      queryEverywhere(*view, scene, rng);
       // The whole-file decoder rejects what the view reads without checking.
       EXPECT_FALSE(decodeFile(b.data(), b.size()));
     }
