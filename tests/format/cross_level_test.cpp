@@ -319,6 +319,23 @@ TEST(CrossLevel, DamagedCrossSectionsAreRejectedByName) {
     EXPECT_TRUE(rejected(f, "the entries of a height ascend"));
   }
   {
+    // An entry moved to the height below its own: the pointers that used it
+    // may reach only entries of their height or greater, so they point past
+    // what they may.
+    CrossFile f = good;
+    const uint32_t heights = test::getLE32(f.xcrl, 0);
+    bool moved = false;
+    for (uint32_t k = 0; k + 1 < heights && !moved; ++k) {
+      const uint32_t n = test::getLE32(f.xcrl, 8 + 4 * k);
+      if (n == 0) continue;
+      test::putLE32(f.xcrl, 8 + 4 * k, n - 1);
+      test::putLE32(f.xcrl, 8 + 4 * (k + 1), test::getLE32(f.xcrl, 8 + 4 * (k + 1)) + 1);
+      moved = true;
+    }
+    ASSERT_TRUE(moved);
+    EXPECT_TRUE(rejected(f, "nor a cross-level entry"));
+  }
+  {
     // XCRL in a 1.1 file: a 1.1 reader does not know it.
     test::RawFile raw = good.raw;
     raw.minor = 1;
