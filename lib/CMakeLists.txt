@@ -53,7 +53,7 @@ target_link_libraries(lsvdag_format PRIVATE zstd::libzstd_shared)
 lsvdag_module(lsvdag_view FOLDER view USES lsvdag_format lsvdag_dag lsvdag_core)
 target_link_libraries(lsvdag_view PRIVATE zstd::libzstd_shared)
 lsvdag_module(lsvdag_builder FOLDER builder USES lsvdag_dag lsvdag_core)
-lsvdag_module(lsvdag_lossy FOLDER lossy USES lsvdag_dag lsvdag_core)
+lsvdag_module(lsvdag_lossy FOLDER lossy USES lsvdag_format lsvdag_dag lsvdag_core)
 
 # The format module has a read side (in the reader) and a write side; both
 # see the same headers, so they are one module in two object libraries.

@@ -8,9 +8,7 @@
 #include "lsvdag/dag.h"
 
 namespace lsvdag::app {
-namespace {
 
-// "4G", "512M", "100K" (binary multiples) or a plain number of bytes, > 0.
 bool parseSize(const std::string& text, uint64_t& out) {
   if (text.empty()) return false;
   uint64_t scale = 1;
@@ -42,6 +40,8 @@ bool parseSize(const std::string& text, uint64_t& out) {
   out = v * scale;
   return true;
 }
+
+namespace {
 
 bool any(const std::vector<io::SceneFormat>& inputs, io::SceneFormat f) {
   for (io::SceneFormat i : inputs) {

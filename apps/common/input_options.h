@@ -50,6 +50,9 @@ bool builtInMemory(const std::string& path);
 std::string checkInputOptions(const CLI::App& app, InputOptions& o,
                               const std::vector<io::SceneFormat>& inputs);
 
+/// "4G", "512M", "100K" (binary multiples) or a plain number of bytes, > 0.
+bool parseSize(const std::string& text, uint64_t& out);
+
 /// Half of the physical memory (0, no limit, if unknown).
 uint64_t defaultMemoryLimit();
 

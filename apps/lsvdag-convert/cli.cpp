@@ -58,14 +58,40 @@ int check(const CLI::App& app, Options& o) {
     return usage("--encoding applies to .lsvdag output only");
   parseEncoding(o.encodingName, &o.encoding);  // CLI11 checked the name
   for (const char* flag :
-       {"--diff-factor", "--inflation", "--max-refcount", "--strict", "--max-error"}) {
+       {"--diff-factor", "--inflation", "--max-refcount", "--strict", "--max-error", "--method",
+        "--min-gain", "--loose-topology", "--max-bytes"}) {
     if (!o.lossy && app.count(flag)) return usage(std::string(flag) + " applies with --lossy only");
   }
-  if (o.lossy && !(o.lossyOptions.inflation > 1.0 && std::isfinite(o.lossyOptions.inflation)))
+  LossyOptions& lo = o.lossyOptions;
+  lo.method = o.methodName == "paper" ? LossyMethod::kPaper : LossyMethod::kRateDistortion;
+  const bool paper = lo.method == LossyMethod::kPaper;
+  for (const char* flag : {"--inflation", "--strict"}) {
+    if (!paper && app.count(flag))
+      return usage(std::string(flag) + " applies with --method paper only");
+  }
+  for (const char* flag : {"--min-gain", "--loose-topology", "--max-bytes"}) {
+    if (paper && app.count(flag))
+      return usage(std::string(flag) + " applies with --method rd (the default) only");
+  }
+  if (app.count("--diff-factor")) lo.diffFactor = o.diffFactor;
+  if (app.count("--max-refcount")) lo.maxRefCount = o.maxRefCount;
+  if (o.lossy && !(lo.inflation > 1.0 && std::isfinite(lo.inflation)))
     return usage("--inflation must be a number > 1");
-  if (app.count("--max-error") && !parseFraction(o.maxError, o.lossyOptions.maxError)) {
+  if (o.lossy && !(lo.minGain > 0 && std::isfinite(lo.minGain)))
+    return usage("--min-gain must be a number > 0");
+  if (app.count("--max-error") && !parseFraction(o.maxError, lo.maxError)) {
     return usage("--max-error '" + o.maxError +
                  "' is not a fraction (0.02) or a percentage (2%) >= 0");
+  }
+  if (app.count("--max-bytes")) {
+    if (app.count("--max-error")) return usage("give --max-error or --max-bytes, not both");
+    if (o.outFormat != SceneFormat::kLsvdag && o.outFormat != SceneFormat::kSvdag)
+      return usage("--max-bytes applies to .lsvdag and .svdag output only");
+    if (!app::parseSize(o.maxBytes, lo.maxBytes)) {
+      return usage("--max-bytes '" + o.maxBytes +
+                   "' is not a size > 0 such as 12M, 800K or a number of bytes");
+    }
+    lo.bytesEncoding = o.outFormat == SceneFormat::kSvdag ? NodeEncoding::kSvdag : o.encoding;
   }
   o.lossyOptions.threads = o.threads;
   return -1;
@@ -121,26 +147,46 @@ int parseCommandLine(int argc, char** argv, Options& o) {
   app.add_option("--stats-json", o.statsPath,
                  "Write statistics (counts, sizes, timings) as JSON to this file");
   app.add_flag("--lossy", o.lossy,
-               "Run the lossy pass: merge similar rare subtrees (van der Laan et al. 2020). The "
-               "exact error is measured and stored in the file's metadata");
-  app.add_option("--diff-factor", o.lossyOptions.diffFactor,
+               "Run the lossy pass: merge similar rare subtrees (after van der Laan et al. "
+               "2020), by default choosing merges by bytes saved per voxel changed. The exact "
+               "error is measured and stored in the file's metadata");
+  app.add_option("--method", o.methodName,
+                 "--lossy: how merges are chosen. rd (default): each rare subtree's nearest "
+                 "subtrees, taken from the top height down while they save at least --min-gain "
+                 "bytes per voxel changed, or as --max-error / --max-bytes allow. paper: the "
+                 "paper's Markov clustering per height, bottom up")
+      ->check(CLI::IsMember({"rd", "paper"}));
+  app.add_option("--diff-factor", o.diffFactor,
                  "--lossy: difference factor p; subtrees of height h are similar when they differ "
-                 "in at most round(h^2 p) voxels (default 1)")
+                 "in at most round(h^2 p) voxels (default 3 for rd, 1 for paper)")
       ->check(CLI::NonNegativeNumber);
-  app.add_option("--inflation", o.lossyOptions.inflation,
-                 "--lossy: Markov clustering inflation r > 1; larger makes smaller clusters "
-                 "(default 2)");
-  app.add_option("--max-refcount", o.lossyOptions.maxRefCount,
+  app.add_option("--max-refcount", o.maxRefCount,
                  "--lossy: merge only subtrees that appear at most N times in the scene "
-                 "(default 1)")
+                 "(default 4 for rd, 1 for paper)")
       ->check(CLI::PositiveNumber);
-  app.add_flag("--strict", o.lossyOptions.strict,
-               "--lossy: replace only cluster members within the threshold of their "
-               "representative");
+  app.add_option("--min-gain", o.lossyOptions.minGain,
+                 "--lossy, rd without a budget: take the merges that save at least G bytes (the "
+                 "paper's accounting) per voxel changed (default 2.5); larger G: fewer merges, "
+                 "less error");
+  app.add_option("--loose-topology", o.lossyOptions.looseTopology,
+                 "--lossy, rd: how far merged subtrees' structure may differ at the bottom. 0: "
+                 "not at all (no 2x2x2 block empties or fills, as in the paper); 1 (default): "
+                 "2x2x2 blocks may; 2: 4x4x4 leaves may too (slower)")
+      ->check(CLI::Range(0, 2));
   app.add_option("--max-error", o.maxError,
                  "--lossy: error budget, a fraction (0.02) or a percentage (2%) of the voxels; "
-                 "the merges with the most bytes saved per voxel changed are applied first and "
-                 "the exact error never exceeds it");
+                 "the exact error never exceeds it. rd: the most bytes saved that fit; paper: the "
+                 "merges with the most bytes saved per voxel changed are applied first");
+  app.add_option("--max-bytes", o.maxBytes,
+                 "--lossy, rd: byte budget (12M, 800K or bytes) for the node data in the output "
+                 "encoding (--encoding; svdag for .svdag output): the least error that fits, "
+                 "within 1% below the budget; an error when even every merge does not fit");
+  app.add_option("--inflation", o.lossyOptions.inflation,
+                 "--lossy --method paper: Markov clustering inflation r > 1; larger makes "
+                 "smaller clusters (default 2)");
+  app.add_flag("--strict", o.lossyOptions.strict,
+               "--lossy --method paper: replace only cluster members within the threshold of "
+               "their representative");
   app.add_flag("-q,--quiet", o.quiet, "No progress bar and no summary");
   app.set_version_flag("--version", app::versionLine(kProgram));
   if (int rc = app::parseCommandLine(app, argc, argv); rc >= 0) return rc;

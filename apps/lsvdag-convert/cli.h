@@ -22,6 +22,10 @@ struct Options {
   bool lossy = false;
   LossyOptions lossyOptions;
   std::string maxError;  // a fraction or a percentage ("2%")
+  std::string maxBytes;  // a size ("12M") or a number of bytes
+  std::string methodName = "rd";
+  double diffFactor = 0;     // --diff-factor, when given
+  uint64_t maxRefCount = 0;  // --max-refcount, when given
 };
 
 /// Parses and checks the command line into `o`. Returns -1 to go on, or the

@@ -32,26 +32,50 @@ Status withPath(const std::string& path, const Status& s) {
   return Status(s.code(), path + ": " + s.message());
 }
 
-// The lossy pass's options and measured error, in the file's metadata.
+// The lossy pass's options and measured error, in the file's metadata. The
+// paper's method writes the keys it always wrote (a file without
+// lossy.method was made by it); the rate-distortion method says so.
 void recordLossy(const LossyOptions& lo, const LossyStats& stats, Metadata& meta) {
+  const bool paper = lo.method == LossyMethod::kPaper;
+  const double p = effectiveDiffFactor(lo);
+  const uint64_t r = effectiveMaxRefCount(lo);
+  for (const char* key :
+       {kMetaLossyMethod, kMetaLossyInflation, kMetaLossyStrict, kMetaLossyMaxError, kMetaLossyGain,
+        kMetaLossyMinGain, kMetaLossyLooseTopology, kMetaLossyMaxBytes, kMetaLossyBytesEncoding})
+    meta.erase(key);
   meta[kMetaError] = detail::formatNumber(stats.error());
-  meta[kMetaLossyDiffFactor] = detail::formatNumber(lo.diffFactor);
-  meta[kMetaLossyInflation] = detail::formatNumber(lo.inflation);
-  meta[kMetaLossyMaxRefCount] = std::to_string(lo.maxRefCount);
-  meta[kMetaLossyStrict] = lo.strict ? "true" : "false";
+  meta[kMetaLossyDiffFactor] = detail::formatNumber(p);
+  meta[kMetaLossyMaxRefCount] = std::to_string(r);
+  std::string line;
+  if (paper) {
+    meta[kMetaLossyInflation] = detail::formatNumber(lo.inflation);
+    meta[kMetaLossyStrict] = lo.strict ? "true" : "false";
+    line = "lossy=p:" + detail::formatNumber(p) + ",r:" + detail::formatNumber(lo.inflation) +
+           ",R:" + std::to_string(r) + (lo.strict ? ",strict" : "");
+  } else {
+    meta[kMetaLossyMethod] = "rate-distortion";
+    meta[kMetaLossyGain] = detail::formatNumber(stats.gain);
+    meta[kMetaLossyLooseTopology] = std::to_string(lo.looseTopology);
+    line = "lossy=rd,p:" + detail::formatNumber(p) + ",R:" + std::to_string(r) +
+           ",loose:" + std::to_string(lo.looseTopology);
+    if (lo.maxError < 0 && lo.maxBytes == 0) {
+      meta[kMetaLossyMinGain] = detail::formatNumber(lo.minGain);
+      line += ",min-gain:" + detail::formatNumber(lo.minGain);
+    }
+  }
   if (lo.maxError >= 0) {
     meta[kMetaLossyMaxError] = detail::formatNumber(lo.maxError);
-  } else {
-    meta.erase(kMetaLossyMaxError);
+    line += ",max-error:" + detail::formatNumber(lo.maxError);
+  }
+  if (lo.maxBytes > 0) {
+    meta[kMetaLossyMaxBytes] = std::to_string(lo.maxBytes);
+    meta[kMetaLossyBytesEncoding] = encodingName(lo.bytesEncoding);
+    line += ",max-bytes:" + std::to_string(lo.maxBytes) + ":" + encodingName(lo.bytesEncoding);
   }
   meta[kMetaLossyVoxelsChanged] = std::to_string(stats.voxelsChanged);
   meta[kMetaLossyVoxelsInput] = std::to_string(stats.voxels);
   std::string& options = meta[kMetaOptions];
-  options += std::string(options.empty() ? "" : " ") +
-             "lossy=p:" + detail::formatNumber(lo.diffFactor) +
-             ",r:" + detail::formatNumber(lo.inflation) + ",R:" + std::to_string(lo.maxRefCount) +
-             (lo.strict ? ",strict" : "") +
-             (lo.maxError >= 0 ? ",max-error:" + detail::formatNumber(lo.maxError) : "");
+  options += std::string(options.empty() ? "" : " ") + line;
 }
 
 // Writes `dag` (taken over: a compact encoding frees it while encoding).

@@ -15,6 +15,7 @@ void writeLossyJson(app::JsonWriter& j, const LossyStats& r) {
   j.key("voxels_input").value(r.voxels).key("voxels_changed").value(r.voxelsChanged);
   j.key("error").value(r.error()).key("merges").value(r.merges);
   j.key("rewiring_seconds").value(r.rewiringSeconds).key("measure_seconds").value(r.measureSeconds);
+  if (r.selections > 0) j.key("gain").value(r.gain).key("selections").value(r.selections);
   j.key("heights").beginArray();
   for (const LossyHeightStats& h : r.heights) {
     j.beginObject();

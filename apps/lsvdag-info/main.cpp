@@ -47,15 +47,22 @@ void lossyJson(app::JsonWriter& j, const Metadata& meta) {
   if (!asNumber(meta, kMetaError, error)) return;
   j.key("lossy").beginObject();
   j.key("error").value(error);
-  for (const char* key : {kMetaLossyVoxelsChanged, kMetaLossyVoxelsInput, kMetaLossyMaxRefCount}) {
+  // Files without lossy.method were made by the paper's method.
+  const auto method = meta.find(kMetaLossyMethod);
+  j.key("method").value(method == meta.end() ? std::string("paper") : method->second);
+  for (const char* key : {kMetaLossyVoxelsChanged, kMetaLossyVoxelsInput, kMetaLossyMaxRefCount,
+                          kMetaLossyLooseTopology, kMetaLossyMaxBytes}) {
     double v = 0;
     if (asNumber(meta, key, v) && v >= 0 && v < 1.8e19)
       j.key(std::string(key).substr(6)).value(static_cast<uint64_t>(v));
   }
-  for (const char* key : {kMetaLossyDiffFactor, kMetaLossyInflation, kMetaLossyMaxError}) {
+  for (const char* key : {kMetaLossyDiffFactor, kMetaLossyInflation, kMetaLossyMaxError,
+                          kMetaLossyGain, kMetaLossyMinGain}) {
     double v = 0;
     if (asNumber(meta, key, v)) j.key(std::string(key).substr(6)).value(v);
   }
+  if (const auto it = meta.find(kMetaLossyBytesEncoding); it != meta.end())
+    j.key("bytes_encoding").value(it->second);
   if (const auto it = meta.find(kMetaLossyStrict); it != meta.end())
     j.key("strict").value(it->second == "true");
   j.endObject();
@@ -165,7 +172,9 @@ void printText(const std::string& path, const FileContents& file, const DagSizes
     const auto input = file.info.metadata.find(kMetaLossyVoxelsInput);
     if (changed != file.info.metadata.end() && input != file.info.metadata.end())
       std::cout << " (" << changed->second << " of " << input->second << " voxels changed)";
-    std::cout << "\n";
+    const auto method = file.info.metadata.find(kMetaLossyMethod);
+    std::cout << ", " << (method == file.info.metadata.end() ? "paper" : method->second)
+              << " method\n";
   }
   std::cout << "  sections\n";
   for (const SectionInfo& s : info.sections) {

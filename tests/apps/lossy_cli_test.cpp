@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "lsvdag/diff.h"
+#include "lsvdag/encoding.h"
 #include "lsvdag/format.h"
 #include "lsvdag/lossy.h"
 #include "support/run_app.h"
@@ -67,37 +68,84 @@ TEST_F(LossyCli, RecordsTheExactErrorAndTheOptions) {
   EXPECT_EQ(meta.at(kMetaLossyVoxelsChanged), std::to_string(diff->differing));
   EXPECT_EQ(meta.at(kMetaLossyVoxelsInput), std::to_string(diff->voxelsA));
   EXPECT_EQ(std::strtod(meta.at(kMetaError).c_str(), nullptr), diff->error());
-  EXPECT_EQ(meta.at(kMetaLossyDiffFactor), "1");
-  EXPECT_EQ(meta.at(kMetaLossyInflation), "2");
-  EXPECT_EQ(meta.at(kMetaLossyMaxRefCount), "1");
-  EXPECT_EQ(meta.at(kMetaLossyStrict), "false");
-  EXPECT_EQ(meta.count(kMetaLossyMaxError), 0u);
-  EXPECT_TRUE(has(meta.at(kMetaOptions), "lossy=p:1,r:2,R:1")) << meta.at(kMetaOptions);
+  EXPECT_EQ(meta.at(kMetaLossyMethod), "rate-distortion");
+  EXPECT_EQ(meta.at(kMetaLossyDiffFactor), "2");
+  EXPECT_EQ(meta.at(kMetaLossyMaxRefCount), "16");
+  EXPECT_EQ(meta.at(kMetaLossyLooseTopology), "1");
+  EXPECT_EQ(meta.at(kMetaLossyMinGain), "2.5");
+  EXPECT_EQ(meta.at(kMetaLossyGain), "2.5");
+  for (const char* key : {kMetaLossyInflation, kMetaLossyStrict, kMetaLossyMaxError,
+                          kMetaLossyMaxBytes, kMetaLossyBytesEncoding})
+    EXPECT_EQ(meta.count(key), 0u) << key;
+  EXPECT_TRUE(has(meta.at(kMetaOptions), "lossy=rd,p:2,R:16,loose:1,min-gain:2.5"))
+      << meta.at(kMetaOptions);
 
   AppRun info = runApp(kInfo, {"--json", out});
   ASSERT_EQ(info.exitCode, 0) << info.err;
   EXPECT_TRUE(has(info.out, "\"lossy\": {\"error\": ")) << info.out;
+  EXPECT_TRUE(has(info.out, "\"method\": \"rate-distortion\"")) << info.out;
   EXPECT_TRUE(has(info.out, "\"voxels_changed\": " + std::to_string(diff->differing)));
-  EXPECT_TRUE(has(info.out, "\"diff_factor\": 1"));
-  EXPECT_TRUE(has(info.out, "\"strict\": false"));
+  EXPECT_TRUE(has(info.out, "\"diff_factor\": 2"));
+  EXPECT_TRUE(has(info.out, "\"min_gain\": 2.5"));
+  EXPECT_TRUE(has(info.out, "\"loose_topology\": 1"));
+  EXPECT_FALSE(has(info.out, "\"strict\"")) << info.out;
   AppRun text = runApp(kInfo, {out});
   EXPECT_TRUE(has(text.out, "exact error")) << text.out;
+  EXPECT_TRUE(has(text.out, "rate-distortion method")) << text.out;
   // A lossless file has no lossy record.
   AppRun plain = runApp(kInfo, {"--json", lossless_});
   EXPECT_FALSE(has(plain.out, "\"lossy\"")) << plain.out;
 
   const std::string json = readBytes(stats);
-  for (const char* key : {"\"lossy\": {", "\"heights\": [", "\"candidates\": ", "\"islands\": ",
-                          "\"clusters\": ", "\"similarity_seconds\": "})
+  for (const char* key : {"\"lossy\": {", "\"heights\": [", "\"candidates\": ",
+                          "\"similarity_seconds\": ", "\"gain\": 2.5", "\"selections\": 1"})
     EXPECT_TRUE(has(json, key)) << key << " missing in " << json;
+}
+
+TEST_F(LossyCli, ThePapersMethodRecordsWhatItAlwaysDid) {
+  const std::string out = dir_.file("paper.lsvdag");
+  const std::string stats = dir_.file("stats.json");
+  AppRun r = runApp(kConvert,
+                    {lossless_, out, "--lossy", "--method", "paper", "--stats-json", stats, "-q"});
+  ASSERT_EQ(r.exitCode, 0) << r.err;
+  const Dag before = load(lossless_), after = load(out);
+  LossyOptions o;
+  o.method = LossyMethod::kPaper;
+  auto lib = compressLossy(before, o);
+  ASSERT_TRUE(lib.isOk());
+  EXPECT_TRUE(identicalDags(lib->dag, after));
+  auto diff = diffVoxels(before, after);
+  ASSERT_TRUE(diff.isOk());
+  ASSERT_GT(diff->differing, 0u);
+
+  Result<FileContents> file = readFile(out);
+  ASSERT_TRUE(file.isOk());
+  const Metadata& meta = file->info.metadata;
+  EXPECT_EQ(meta.at(kMetaLossyVoxelsChanged), std::to_string(diff->differing));
+  EXPECT_EQ(meta.at(kMetaLossyDiffFactor), "1");
+  EXPECT_EQ(meta.at(kMetaLossyInflation), "2");
+  EXPECT_EQ(meta.at(kMetaLossyMaxRefCount), "1");
+  EXPECT_EQ(meta.at(kMetaLossyStrict), "false");
+  for (const char* key : {kMetaLossyMethod, kMetaLossyMaxError, kMetaLossyGain, kMetaLossyMinGain,
+                          kMetaLossyLooseTopology})
+    EXPECT_EQ(meta.count(key), 0u) << key;
+  EXPECT_TRUE(has(meta.at(kMetaOptions), "lossy=p:1,r:2,R:1")) << meta.at(kMetaOptions);
+  AppRun info = runApp(kInfo, {"--json", out});
+  EXPECT_TRUE(has(info.out, "\"method\": \"paper\"")) << info.out;
+  EXPECT_TRUE(has(info.out, "\"strict\": false")) << info.out;
+  const std::string json = readBytes(stats);
+  for (const char* key : {"\"islands\": ", "\"clusters\": "})
+    EXPECT_TRUE(has(json, key)) << key << " missing in " << json;
+  EXPECT_FALSE(has(json, "\"gain\"")) << json;
 }
 
 TEST_F(LossyCli, OptionsReachThePass) {
   const std::string out = dir_.file("p.lsvdag");
-  AppRun r = runApp(kConvert, {lossless_, out, "--lossy", "--diff-factor", "2.5", "--inflation",
-                               "3", "--max-refcount", "4", "--strict", "-q"});
+  AppRun r = runApp(kConvert, {lossless_, out, "--lossy", "--method", "paper", "--diff-factor",
+                               "2.5", "--inflation", "3", "--max-refcount", "4", "--strict", "-q"});
   ASSERT_EQ(r.exitCode, 0) << r.err;
   LossyOptions o;
+  o.method = LossyMethod::kPaper;
   o.diffFactor = 2.5;
   o.inflation = 3;
   o.maxRefCount = 4;
@@ -110,6 +158,59 @@ TEST_F(LossyCli, OptionsReachThePass) {
   EXPECT_EQ(file->info.metadata.at(kMetaLossyStrict), "true");
   EXPECT_EQ(file->info.metadata.at(kMetaLossyDiffFactor), "2.5");
   EXPECT_EQ(file->info.metadata.at(kMetaLossyMaxRefCount), "4");
+
+  // The rate-distortion method's own options.
+  const std::string rd = dir_.file("rd.lsvdag");
+  r = runApp(kConvert, {lossless_, rd, "--lossy", "--diff-factor", "3", "--max-refcount", "2",
+                        "--loose-topology", "2", "--min-gain", "1.5", "-q"});
+  ASSERT_EQ(r.exitCode, 0) << r.err;
+  LossyOptions q;
+  q.diffFactor = 3;
+  q.maxRefCount = 2;
+  q.looseTopology = 2;
+  q.minGain = 1.5;
+  auto rdLib = compressLossy(load(lossless_), q);
+  ASSERT_TRUE(rdLib.isOk());
+  EXPECT_TRUE(identicalDags(rdLib->dag, load(rd)));
+  file = readFile(rd);
+  ASSERT_TRUE(file.isOk());
+  EXPECT_EQ(file->info.metadata.at(kMetaLossyLooseTopology), "2");
+  EXPECT_EQ(file->info.metadata.at(kMetaLossyMinGain), "1.5");
+  EXPECT_EQ(file->info.metadata.at(kMetaLossyMaxRefCount), "2");
+}
+
+TEST_F(LossyCli, ByteBudgetIsKeptInTheOutputEncoding) {
+  const Dag before = load(lossless_);
+  const uint64_t full = encodedBytes(before, NodeEncoding::kCompact).value();
+  for (const uint64_t budget : {full * 9 / 10, full * 4 / 5}) {
+    const std::string out = dir_.file("bytes" + std::to_string(budget) + ".lsvdag");
+    AppRun r = runApp(kConvert, {lossless_, out, "--lossy", "--max-bytes", std::to_string(budget),
+                                 "--encoding", "compact", "-q"});
+    ASSERT_EQ(r.exitCode, 0) << r.err;
+    const Dag after = load(out);
+    const uint64_t bytes = encodedBytes(after, NodeEncoding::kCompact).value();
+    EXPECT_LE(bytes, budget);
+    EXPECT_GE(bytes, budget * 99 / 100) << "more error than the budget needs";
+    Result<FileContents> file = readFile(out);
+    ASSERT_TRUE(file.isOk());
+    EXPECT_EQ(file->info.metadata.at(kMetaLossyMaxBytes), std::to_string(budget));
+    EXPECT_EQ(file->info.metadata.at(kMetaLossyBytesEncoding), "compact");
+    auto diff = diffVoxels(before, after);
+    ASSERT_TRUE(diff.isOk());
+    EXPECT_EQ(file->info.metadata.at(kMetaLossyVoxelsChanged), std::to_string(diff->differing));
+  }
+  // Sizes with suffixes, and .svdag output counts svdag bytes.
+  const std::string svdag = dir_.file("budget.svdag");
+  const uint64_t plain = encodedBytes(before, NodeEncoding::kSvdag).value();
+  AppRun r = runApp(kConvert, {lossless_, svdag, "--lossy", "--max-bytes",
+                               std::to_string(plain * 85 / 100 / 1024) + "K", "-q"});
+  ASSERT_EQ(r.exitCode, 0) << r.err;
+  // A budget no merge reaches: a clear error and no file.
+  const std::string none = dir_.file("none.lsvdag");
+  r = runApp(kConvert, {lossless_, none, "--lossy", "--max-bytes", "1K", "-q"});
+  EXPECT_NE(r.exitCode, 0);
+  EXPECT_TRUE(has(r.err, "cannot be reached")) << r.err;
+  EXPECT_FALSE(fileExists(none));
 }
 
 TEST_F(LossyCli, ErrorBudgetIsKeptAndAcceptsPercentages) {
@@ -151,14 +252,28 @@ TEST_F(LossyCli, BadLossyOptionsAreUsageErrors) {
       {{"--diff-factor", "2"}, "--diff-factor applies with --lossy only"},
       {{"--max-error", "0.01"}, "--max-error applies with --lossy only"},
       {{"--strict"}, "--strict applies with --lossy only"},
-      {{"--lossy", "--inflation", "1"}, "--inflation must be a number > 1"},
-      {{"--lossy", "--inflation", "nan"}, "--inflation"},
+      {{"--lossy", "--method", "paper", "--inflation", "1"}, "--inflation must be a number > 1"},
+      {{"--lossy", "--method", "paper", "--inflation", "nan"}, "--inflation"},
       {{"--lossy", "--diff-factor", "-1"}, "--diff-factor"},
       {{"--lossy", "--max-refcount", "0"}, "--max-refcount"},
       {{"--lossy", "--max-error", "-0.1"}, "is not a fraction"},
       {{"--lossy", "--max-error", "abc"}, "is not a fraction"},
       {{"--lossy", "--max-error", "1%%"}, "is not a fraction"},
       {{"--lossy", "--max-error", ""}, "is not a fraction"},
+      {{"--min-gain", "2"}, "--min-gain applies with --lossy only"},
+      {{"--max-bytes", "1M"}, "--max-bytes applies with --lossy only"},
+      {{"--lossy", "--method", "mcl"}, "--method"},
+      {{"--lossy", "--inflation", "3"}, "--inflation applies with --method paper only"},
+      {{"--lossy", "--strict"}, "--strict applies with --method paper only"},
+      {{"--lossy", "--method", "paper", "--min-gain", "2"}, "--min-gain applies with --method rd"},
+      {{"--lossy", "--method", "paper", "--max-bytes", "1M"},
+       "--max-bytes applies with --method rd"},
+      {{"--lossy", "--min-gain", "0"}, "--min-gain must be a number > 0"},
+      {{"--lossy", "--min-gain", "-1"}, "--min-gain must be a number > 0"},
+      {{"--lossy", "--loose-topology", "3"}, "--loose-topology"},
+      {{"--lossy", "--max-bytes", "1M", "--max-error", "1%"}, "not both"},
+      {{"--lossy", "--max-bytes", "abc"}, "is not a size"},
+      {{"--lossy", "--max-bytes", "0"}, "is not a size"},
   };
   for (const Case& c : cases) {
     std::vector<std::string> args = {lossless_, out};
@@ -174,7 +289,8 @@ TEST_F(LossyCli, HelpDescribesTheLossyOptions) {
   AppRun help = runApp(kConvert, {"--help"});
   EXPECT_EQ(help.exitCode, 0);
   for (const char* flag :
-       {"--lossy", "--diff-factor", "--inflation", "--max-refcount", "--strict", "--max-error"})
+       {"--lossy", "--method", "--diff-factor", "--inflation", "--max-refcount", "--strict",
+        "--max-error", "--max-bytes", "--min-gain", "--loose-topology"})
     EXPECT_TRUE(has(help.out, flag)) << flag;
 }
 

@@ -20,26 +20,33 @@ golden="$src/format-spec/golden/v1.0"
 cases=(
   "knot-l7.lsvdag|$mesh|-l 7"
   "knot-l8.lsvdag|$mesh|-l 8"
-  "knot-l8-lossy.lsvdag|$mesh|-l 8 --lossy"
+  "knot-l8-lossy.lsvdag|$mesh|-l 8 --lossy --method paper"
+  "knot-l8-rd.lsvdag|$mesh|-l 8 --lossy"
+  "knot-l8-rd-loose0.lsvdag|$mesh|-l 8 --lossy --loose-topology 0 --min-gain 1.5"
+  "knot-l8-rd-loose2.lsvdag|$mesh|-l 8 --lossy --loose-topology 2 --max-refcount 1"
+  "knot-l8-rd-budget.lsvdag|$mesh|-l 8 --lossy --max-error 2%"
+  "knot-l8-rd-bytes.lsvdag|$mesh|-l 8 --lossy --max-bytes 120K --encoding symmetric-cross"
   "knot-l8-zstd.lsvdag|$mesh|-l 8 --zstd"
-  "knot-l7-budget.lsvdag|$mesh|-l 7 --lossy --max-error 1%"
-  "knot-l7-strict.lsvdag|$mesh|-l 7 --lossy --strict --diff-factor 2 --max-refcount 2"
+  "knot-l7-budget.lsvdag|$mesh|-l 7 --lossy --method paper --max-error 1%"
+  "knot-l7-strict.lsvdag|$mesh|-l 7 --lossy --method paper --strict --diff-factor 2 --max-refcount 2"
   "knot-l8-lod2.lsvdag|$mesh|-l 8 --lod 2"
   "knot-l7.svdag|$mesh|-l 7"
   "knot-l6.vdb|$mesh|-l 6"
   "knot-l6-bool.vdb|$mesh|-l 6 --vdb-type bool"
   "knot-l8-compact.lsvdag|$mesh|-l 8 --encoding compact"
   "knot-l8-symmetric.lsvdag|$mesh|-l 8 --encoding symmetric"
-  "knot-l8-symmetric-lossy-zstd.lsvdag|$mesh|-l 8 --lossy --encoding symmetric --zstd"
+  "knot-l8-symmetric-lossy-zstd.lsvdag|$mesh|-l 8 --lossy --method paper --encoding symmetric --zstd"
   "knot-l8-compact-cross.lsvdag|$mesh|-l 8 --encoding compact-cross"
   "knot-l8-symmetric-cross.lsvdag|$mesh|-l 8 --encoding symmetric-cross"
-  "knot-l8-symmetric-cross-lossy-zstd.lsvdag|$mesh|-l 8 --lossy --encoding symmetric-cross --zstd"
+  "knot-l8-symmetric-cross-lossy-zstd.lsvdag|$mesh|-l 8 --lossy --method paper --encoding symmetric-cross --zstd"
+  "knot-l8-symmetric-cross-rd-zstd.lsvdag|$mesh|-l 8 --lossy --encoding symmetric-cross --zstd"
   "knot-l7.esvdag|$mesh|-l 7"
   "knot-l7.ssvdag|$mesh|-l 7"
 )
 for f in "$golden"/*.lsvdag; do
   b=$(basename "$f" .lsvdag)
-  cases+=("$b.lsvdag|$f|" "$b.svdag|$f|" "$b-lossy.lsvdag|$f|--lossy" "$b.vdb|$f|")
+  cases+=("$b.lsvdag|$f|" "$b.svdag|$f|" "$b-lossy.lsvdag|$f|--lossy --method paper"
+          "$b-rd.lsvdag|$f|--lossy" "$b.vdb|$f|")
 done
 # Round trips through the other formats come back to the same .lsvdag.
 cases+=("knot-l7-via-svdag.lsvdag|@knot-l7.svdag|" "knot-l6-via-vdb.lsvdag|@knot-l6.vdb|")

@@ -6,57 +6,21 @@
 #include "lsvdag/diff.h"
 #include "lsvdag/encoding.h"
 #include "lsvdag/lossy.h"
+#include "scenes.h"
 #include "support/test_support.h"
 
 namespace lsvdag::testing {
 namespace {
 
-using VoxelSet = std::set<Voxel>;
-
-uint64_t bruteForceDifference(const VoxelSet& a, const VoxelSet& b) {
-  uint64_t d = 0;
-  for (const Voxel& v : a) d += b.count(v) ? 0 : 1;
-  for (const Voxel& v : b) d += a.count(v) ? 0 : 1;
-  return d;
+// These tests are the paper's method's (kPaper); rate_distortion_test.cpp
+// has the default method's.
+LossyOptions paperOptions() {
+  LossyOptions o;
+  o.method = LossyMethod::kPaper;
+  return o;
 }
 
-// A noisy shell: surface-like, so that many subtrees are rare and similar.
-std::vector<Voxel> noisyShell(int levels, uint64_t seed, double noise = 0.15) {
-  Rng rng(seed);
-  const double side = static_cast<double>(1u << levels);
-  const double c = side / 2, r = side * 0.38;
-  std::vector<Voxel> voxels;
-  for (uint32_t x = 0; x < (1u << levels); ++x) {
-    for (uint32_t y = 0; y < (1u << levels); ++y) {
-      for (uint32_t z = 0; z < (1u << levels); ++z) {
-        const double d = std::sqrt((x + 0.5 - c) * (x + 0.5 - c) + (y + 0.5 - c) * (y + 0.5 - c) +
-                                   (z + 0.5 - c) * (z + 0.5 - c));
-        const double wobble = 1.0 + 0.6 * std::sin(0.21 * x) * std::cos(0.17 * y);
-        if (std::fabs(d - r) < wobble && rng.uniform(0, 1) > noise) voxels.push_back({x, y, z});
-      }
-    }
-  }
-  return voxels;
-}
-
-// Block-aligned slabs, two voxels thick, whose row within each 16³ region
-// depends on the region (five topologies), with sparse holes: many similar
-// height-3 subtrees in a few topology groups.
-std::vector<Voxel> holeySlabs(int levels, uint64_t seed) {
-  Rng rng(seed);
-  std::vector<Voxel> voxels;
-  for (uint32_t x = 0; x < (1u << levels); ++x) {
-    for (uint32_t y = 0; y < (1u << levels); ++y) {
-      for (uint32_t z = 0; z < (1u << levels); ++z) {
-        const uint32_t row = ((x >> 4) + 3 * (y >> 4) + 5 * (z >> 4)) % 5;
-        if (((z & 15) >> 1) == row && rng.uniform(0, 1) > 0.01) voxels.push_back({x, y, z});
-      }
-    }
-  }
-  return voxels;
-}
-
-LossyResult compress(const Dag& dag, const LossyOptions& options = {}) {
+LossyResult compress(const Dag& dag, const LossyOptions& options = paperOptions()) {
   auto result = compressLossy(dag, options);
   EXPECT_TRUE(result.isOk()) << result.status().message();
   return result.isOk() ? std::move(result).value() : LossyResult{};
@@ -66,7 +30,7 @@ TEST(LossyPass, ExactErrorEqualsABruteForceDiff) {
   for (int levels : {3, 4, 5, 6, 7}) {
     for (double p : {0.5, 1.0, 3.0}) {
       const Dag dag = buildFromVoxels(levels, noisyShell(levels, 100 + levels));
-      LossyOptions o;
+      LossyOptions o = paperOptions();
       o.diffFactor = p;
       const LossyResult r = compress(dag, o);
       ASSERT_TRUE(checkStructure(r.dag).isOk());
@@ -99,7 +63,7 @@ TEST(LossyPass, ExactErrorEqualsABruteForceDiff) {
 TEST(LossyPass, ChangesStayInsideBricksOfTheInput) {
   for (uint64_t seed : {1, 2, 3}) {
     const Dag dag = buildFromVoxels(7, noisyShell(7, seed, 0.3));
-    LossyOptions o;
+    LossyOptions o = paperOptions();
     o.diffFactor = 4.0;  // aggressive: many changes
     o.maxRefCount = 3;
     const LossyResult r = compress(dag, o);
@@ -126,7 +90,7 @@ TEST(LossyPass, ChangesStayInsideBricksOfTheInput) {
 
 TEST(LossyPass, SameOutputForAnyThreadCount) {
   const Dag dag = buildFromVoxels(7, noisyShell(7, 42));
-  LossyOptions o;
+  LossyOptions o = paperOptions();
   o.diffFactor = 2.0;
   o.threads = 1;
   const LossyResult one = compress(dag, o);
@@ -145,7 +109,7 @@ TEST(LossyPass, SameOutputForAnyBatchSize) {
   // error budget's ties follow), so the result is the same.
   const Dag dag = buildFromVoxels(7, holeySlabs(7, 43));
   for (double budget : {-1.0, 0.002}) {
-    LossyOptions o;
+    LossyOptions o = paperOptions();
     o.diffFactor = 4.0;
     o.maxError = budget;
     const LossyResult whole = compress(dag, o);
@@ -182,7 +146,7 @@ TEST(LossyPass, ConsumingTheInputGivesTheSameResult) {
   // result and report are those of the const overload.
   const Dag dag = buildFromVoxels(7, noisyShell(7, 51));
   for (double budget : {-1.0, 0.003}) {
-    LossyOptions o;
+    LossyOptions o = paperOptions();
     o.diffFactor = 2.0;
     o.maxError = budget;
     const LossyResult kept = compress(dag, o);
@@ -205,12 +169,12 @@ TEST(LossyPass, ConsumingTheInputGivesTheSameResult) {
     EXPECT_GT(kept.stats.merges, 0u);
   }
   // A pass that fails leaves the input as it was.
-  LossyOptions cancel;
+  LossyOptions cancel = paperOptions();
   cancel.progress = [](const Progress&) { return false; };
   Dag input = dag;
   EXPECT_EQ(compressLossy(std::move(input), cancel).status().code(), StatusCode::kCancelled);
   EXPECT_TRUE(identicalDags(input, dag));
-  LossyOptions bad;
+  LossyOptions bad = paperOptions();
   bad.inflation = -1;
   EXPECT_EQ(compressLossy(std::move(input), bad).status().code(), StatusCode::kInvalidArgument);
   EXPECT_TRUE(identicalDags(input, dag));
@@ -218,7 +182,7 @@ TEST(LossyPass, ConsumingTheInputGivesTheSameResult) {
 
 TEST(LossyPass, BudgetIsNeverPassed) {
   const Dag dag = buildFromVoxels(7, noisyShell(7, 9));
-  LossyOptions o;
+  LossyOptions o = paperOptions();
   o.diffFactor = 2.0;
   o.maxRefCount = 2;
   const LossyResult all = compress(dag, o);
@@ -253,7 +217,7 @@ TEST(LossyPass, BudgetKeepsTheBestMergesFirst) {
   // At half the error of the full pass the budget should keep well over half
   // of the full pass's saving: the best merges (bytes per voxel) come first.
   const Dag dag = buildFromVoxels(7, noisyShell(7, 77));
-  LossyOptions o;
+  LossyOptions o = paperOptions();
   o.diffFactor = 2.0;
   const LossyResult all = compress(dag, o);
   o.maxError = all.stats.error() / 2;
@@ -267,13 +231,13 @@ TEST(LossyPass, BudgetKeepsTheBestMergesFirst) {
 
 TEST(LossyPass, StrictReplacesOnlyMembersWithinTheThreshold) {
   const Dag dag = buildFromVoxels(7, noisyShell(7, 5, 0.3));
-  LossyOptions o;
+  LossyOptions o = paperOptions();
   o.diffFactor = 3.0;
   o.strict = true;
   const LossyResult strict = compress(dag, o);
   for (const LossyHeightStats& h : strict.stats.heights) {
     // With R = 1 each member appears once and differs by at most m voxels.
-    EXPECT_LE(h.voxelsChanged, h.replaced * similarityThreshold(h.height, o.diffFactor))
+    EXPECT_LE(h.voxelsChanged, h.replaced * similarityThreshold(h.height, *o.diffFactor))
         << "height " << h.height;
   }
   o.strict = false;
@@ -284,7 +248,7 @@ TEST(LossyPass, StrictReplacesOnlyMembersWithinTheThreshold) {
 
 TEST(LossyPass, MaxRefCountWidensTheCandidates) {
   const Dag dag = buildFromVoxels(7, noisyShell(7, 12));
-  LossyOptions o;
+  LossyOptions o = paperOptions();
   const LossyResult r1 = compress(dag, o);
   o.maxRefCount = 1000000;
   const LossyResult rAll = compress(dag, o);
@@ -343,19 +307,19 @@ TEST(LossyPass, BadOptionsAndInputsAreErrors) {
     EXPECT_EQ(r.status().code(), StatusCode::kInvalidArgument) << what;
     EXPECT_FALSE(r.status().message().empty());
   };
-  LossyOptions o;
+  LossyOptions o = paperOptions();
   o.diffFactor = -1;
   expectInvalid(o, "negative p");
-  o = {};
+  o = paperOptions();
   o.diffFactor = std::nan("");
   expectInvalid(o, "NaN p");
-  o = {};
+  o = paperOptions();
   o.inflation = 1.0;
   expectInvalid(o, "inflation 1");
-  o = {};
+  o = paperOptions();
   o.maxRefCount = 0;
   expectInvalid(o, "R = 0");
-  o = {};
+  o = paperOptions();
   o.maxError = INFINITY;
   expectInvalid(o, "infinite budget");
   // A Dag that is not canonical.
@@ -368,7 +332,7 @@ TEST(LossyPass, BadOptionsAndInputsAreErrors) {
 
 TEST(LossyPass, ProgressCanCancel) {
   const Dag dag = buildFromVoxels(6, noisyShell(6, 8));
-  LossyOptions o;
+  LossyOptions o = paperOptions();
   int calls = 0;
   o.progress = [&](const Progress& p) {
     EXPECT_STREQ(p.phase, "lossy");

@@ -92,10 +92,18 @@ constexpr const char* kMetaOptions = "options";    // options the scene was buil
 constexpr const char* kMetaSource = "source";      // input the scene was built from
 constexpr const char* kMetaError = "error";        // measured error of a lossy pass
 // The lossy pass's options and exact outcome (see lsvdag/lossy.h); numbers as decimal text.
+constexpr const char* kMetaLossyMethod = "lossy.method";  // "rate-distortion" or "paper"
 constexpr const char* kMetaLossyDiffFactor = "lossy.diff_factor";
-constexpr const char* kMetaLossyInflation = "lossy.inflation";
+constexpr const char* kMetaLossyInflation = "lossy.inflation";  // the paper's method only
 constexpr const char* kMetaLossyMaxRefCount = "lossy.max_refcount";
-constexpr const char* kMetaLossyStrict = "lossy.strict";       // "true" or "false"
+constexpr const char* kMetaLossyStrict = "lossy.strict";  // "true" or "false"; the paper's only
+// The rate-distortion method: the gain in force (bytes saved per voxel
+// changed), the least gain asked for (without a budget), the topology freedom.
+constexpr const char* kMetaLossyGain = "lossy.gain";
+constexpr const char* kMetaLossyMinGain = "lossy.min_gain";
+constexpr const char* kMetaLossyLooseTopology = "lossy.loose_topology";
+constexpr const char* kMetaLossyMaxBytes = "lossy.max_bytes";            // only with a byte budget
+constexpr const char* kMetaLossyBytesEncoding = "lossy.bytes_encoding";  // with lossy.max_bytes
 constexpr const char* kMetaLossyMaxError = "lossy.max_error";  // only with an error budget
 constexpr const char* kMetaLossyVoxelsChanged = "lossy.voxels_changed";
 constexpr const char* kMetaLossyVoxelsInput = "lossy.voxels_input";  // voxels before the pass

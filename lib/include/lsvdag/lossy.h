@@ -3,41 +3,83 @@
 #pragma once
 
 #include <cstdint>
+#include <optional>
 #include <vector>
 
 #include "lsvdag/api.h"
 #include "lsvdag/dag.h"
+#include "lsvdag/encoding.h"
 #include "lsvdag/progress.h"
 #include "lsvdag/status.h"
 
 namespace lsvdag {
 
+/// How the pass chooses its merges (docs/lossy-pass.md).
+enum class LossyMethod {
+  /// Each rare subtree's nearest subtrees of its height are its possible
+  /// targets; merges are taken from the top height down while they save at
+  /// least `minGain` bytes per voxel changed, or as a budget allows
+  /// (docs/lossy-pass.md §16). The default: fewer bytes at the same exact
+  /// error than the paper's method.
+  kRateDistortion,
+  /// The paper's: Markov clustering of each height's similarity graph,
+  /// bottom up (docs/lossy-pass.md §§4–13).
+  kPaper,
+};
+
 struct LossyOptions {
+  LossyMethod method = LossyMethod::kRateDistortion;
   /// Difference factor p: at height h two subtrees are similar when they
   /// differ in at most m = round(h² · p) voxels (height 2: one voxel, always).
-  double diffFactor = 1.0;
-  /// Markov clustering inflation r (> 1): larger gives smaller clusters.
+  /// Unset: 1 for kPaper, 3 for kRateDistortion (a wider pool, from which
+  /// the gain chooses).
+  std::optional<double> diffFactor;
+  /// kPaper: Markov clustering inflation r (> 1): larger gives smaller clusters.
   double inflation = 2.0;
   /// Only subtrees that appear at most this often in the scene (effective
-  /// reference count) are merged. At least 1.
-  uint64_t maxRefCount = 1;
-  /// Replace only cluster members within m voxels of their representative.
+  /// reference count) are merged. At least 1. Unset: 1 for kPaper, 4 for
+  /// kRateDistortion.
+  std::optional<uint64_t> maxRefCount;
+  /// kPaper: replace only cluster members within m voxels of their
+  /// representative.
   bool strict = false;
-  /// Error budget: when >= 0, the merges found with the options above are
-  /// ranked by bytes saved per voxel changed and applied best first while
-  /// the error (changed voxels / voxels) stays at or below this fraction.
-  /// Negative: apply every merge (the paper's method).
+  /// kRateDistortion without a budget: take the merges that save at least
+  /// this many bytes (paper accounting) per voxel changed. > 0.
+  double minGain = 2.5;
+  /// kRateDistortion: how far the structure of merged subtrees may differ in
+  /// the lowest heights. 0: not at all (the paper's rule: a merge never
+  /// empties or fills a 2³ block). 1: a 2³ block may empty or fill. 2: also a
+  /// whole 4³ leaf under a height-3 node (heights 5 and up; slower).
+  int looseTopology = 1;
+  /// Error budget: when >= 0, the exact error (changed voxels / voxels)
+  /// stays at or below this fraction. kRateDistortion: the smallest gain
+  /// that fits. kPaper: the merges found with the options above are ranked
+  /// by bytes saved per voxel changed and applied best first while they
+  /// fit. Negative: no budget.
   double maxError = -1.0;
+  /// kRateDistortion byte budget: when > 0, the least error whose result
+  /// takes at most this many bytes in `bytesEncoding` (encodedBytes():
+  /// node section and level table), within 1 % below it where the merges'
+  /// steps allow. Fails with kOutOfRange when even taking every merge
+  /// leaves the scene larger. Not with maxError.
+  uint64_t maxBytes = 0;
+  NodeEncoding bytesEncoding = NodeEncoding::kSvdag;
   /// Worker threads; 0 uses the hardware concurrency. Output is identical for any value.
   int threads = 0;
-  /// Working memory in bytes for one batch of candidates, beyond the input
-  /// and output Dags and 8 bytes per node of reference counts: each height's
-  /// candidates are compared and clustered in batches of whole topology
-  /// groups, about 1 KiB per candidate. 0: batches of 2^20 candidates. The
-  /// output is identical for any value.
+  /// Working memory in bytes, beyond the input and output Dags and 8 bytes
+  /// per node of reference counts. kPaper: each height's candidates are
+  /// compared and clustered in batches of whole topology groups, about 1 KiB
+  /// per candidate; 0: batches of 2^20 candidates. kRateDistortion: a budget
+  /// keeps every height's nearest targets (about 80 bytes per candidate)
+  /// when they fit, and finds them again for each try otherwise. The output
+  /// is identical for any value.
   uint64_t memoryLimit = 0;
   ProgressCallback progress;
 };
+
+/// p and R in force for `options` (their defaults filled in for its method).
+LSVDAG_API double effectiveDiffFactor(const LossyOptions& options);
+LSVDAG_API uint64_t effectiveMaxRefCount(const LossyOptions& options);
 
 /// What the pass did at one height.
 struct LossyHeightStats {
@@ -65,6 +107,11 @@ struct LSVDAG_API LossyStats {
   uint64_t merges = 0;                    // members replaced in all
   double rewiringSeconds = 0;             // rewiring, lossless re-merge, canonical order
   double measureSeconds = 0;              // the exact error walk
+  /// kRateDistortion: the gain in force (bytes saved per voxel changed;
+  /// with a budget, the one the search settled on) and how many selections
+  /// the budget's search tried (1 without a budget).
+  double gain = 0;
+  uint32_t selections = 0;
   double error() const {
     return voxels == 0 ? 0.0 : static_cast<double>(voxelsChanged) / static_cast<double>(voxels);
   }
@@ -78,11 +125,14 @@ struct LossyResult {
 };
 
 /// Runs the lossy pass over a canonical Dag. The result is canonical and a
-/// pure function of (dag, options without threads/progress). Every changed
-/// voxel lies inside a 2³ brick that was non-empty in the input, and with
-/// maxError >= 0 the exact error never exceeds it. Fails with
-/// kInvalidArgument for bad options or a Dag that is not canonical, and with
-/// kCancelled when the progress callback asks to stop.
+/// pure function of (dag, options without threads/progress/memoryLimit).
+/// Every changed voxel lies inside a 2³ block that was non-empty in the input
+/// (kPaper, or looseTopology 0), a 4³ leaf (looseTopology 1) or an 8³
+/// height-3 node (2) that was; with maxError >= 0 the exact error never
+/// exceeds it, and with maxBytes the result fits. Fails with
+/// kInvalidArgument for bad options or a Dag that is not canonical,
+/// kOutOfRange when maxBytes cannot be reached, and kCancelled when the
+/// progress callback asks to stop.
 LSVDAG_API Result<LossyResult> compressLossy(const Dag& dag, const LossyOptions& options);
 
 /// The same, consuming `dag`: the re-merge frees it height by height while

@@ -1,0 +1,760 @@
+// The rate-distortion method (docs/lossy-pass.md §16).
+//
+// A *member* is a node of height 2 .. L-1 with ERC <= R; its *targets* are the
+// nodes of its height, of any ERC, whose subtree differs from it in at most
+// m(h) voxels and has the same topology (up to the freedom that
+// `looseTopology` gives the lowest heights). Each member keeps its nearest
+// targets. Replacing a member saves the bytes that become unreachable (the
+// member and the descendants all of whose occurrences lie inside it) and
+// changes ERC(member) · d voxels; its *gain* is the quotient.
+//
+// A selection at gain g visits the heights top down and takes, at each, the
+// merges of gain >= g, best first, under three rules:
+//   - a target is never changed: nothing at or below a target becomes a member;
+//   - a member is never a target, and what only a member reaches is gone
+//     (neither member nor target);
+//   - (implied by top-down order) a merge's region is never changed again
+//     from above, since every height above is already done.
+// So the changed regions are disjoint and every target is its input subtree:
+// the voxels changed are at most the sum of ERC · d (less where a member's
+// occurrence lies inside another member's region, which ERC <= 1 rules out),
+// and no saving changes while the selection runs, since nothing below the
+// current height is a target yet.
+#include "lossy/rate_distortion.h"
+
+#include <algorithm>
+#include <chrono>
+#include <queue>
+
+#include "core/bits.h"
+#include "core/parallel.h"
+#include "lossy/topology_hash.h"
+
+namespace lsvdag::detail {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double secondsSince(Clock::time_point t0) {
+  return std::chrono::duration<double>(Clock::now() - t0).count();
+}
+
+constexpr int kNearest = 8;
+
+enum : uint8_t {
+  kNoMember = 1,    // may not be replaced
+  kNoTarget = 2,    // may not be a target
+  kDownClosed = 4,  // this node and everything below it: kNoMember
+  kIsTarget = 8,    // the target of a merge taken
+};
+
+struct Near {
+  uint32_t node;
+  uint32_t distance;
+};
+
+// One height's members (those with at least one target) and what the
+// selection needs of them.
+struct HeightLists {
+  std::vector<uint32_t> members;
+  std::vector<uint32_t> first{0};  // members.size() + 1 offsets into `near`
+  std::vector<Near> near;          // nearest first
+  std::vector<uint64_t> saving;    // per member, paper-accounting bytes
+  std::vector<uint32_t> order;     // members by gain with their nearest target, best first
+  uint64_t comparisons = 0;
+  double seconds = 0;
+};
+
+// The kNearest best targets, nearest first; ties to the more frequent target
+// (it stays in the scene anyway), then the lower id.
+struct NearestList {
+  Near items[kNearest];
+  uint64_t ercs[kNearest];
+  int count = 0;
+  uint64_t limit(uint64_t m) const { return count < kNearest ? m : items[count - 1].distance; }
+  void offer(uint32_t node, uint64_t d, uint64_t erc) {
+    auto goesBefore = [&](int i) {
+      if (items[i].distance != d) return d < items[i].distance;
+      if (ercs[i] != erc) return erc > ercs[i];
+      return node < items[i].node;
+    };
+    int pos = count;
+    while (pos > 0 && goesBefore(pos - 1)) --pos;
+    if (pos >= kNearest) return;
+    for (int i = std::min(count, kNearest - 1); i > pos; --i) {
+      items[i] = items[i - 1];
+      ercs[i] = ercs[i - 1];
+    }
+    items[pos] = {node, static_cast<uint32_t>(d)};
+    ercs[pos] = erc;
+    count = std::min(count + 1, kNearest);
+  }
+};
+
+// What one block of the search found, appended in block order.
+struct Part {
+  std::vector<uint32_t> members;
+  std::vector<uint8_t> counts;
+  std::vector<Near> near;
+  uint64_t comparisons = 0;
+  void keep(uint32_t member, const NearestList& list) {
+    if (list.count == 0) return;
+    members.push_back(member);
+    counts.push_back(static_cast<uint8_t>(list.count));
+    near.insert(near.end(), list.items, list.items + list.count);
+  }
+};
+
+void gather(HeightLists& lists, const std::vector<Part>& parts) {
+  size_t members = 0, near = 0;
+  for (const Part& part : parts) {
+    members += part.members.size();
+    near += part.near.size();
+    lists.comparisons += part.comparisons;
+  }
+  lists.members.reserve(members);
+  lists.first.reserve(members + 1);
+  lists.near.reserve(near);
+  for (const Part& part : parts) {
+    lists.members.insert(lists.members.end(), part.members.begin(), part.members.end());
+    lists.near.insert(lists.near.end(), part.near.begin(), part.near.end());
+    for (uint8_t c : part.counts) lists.first.push_back(lists.first.back() + c);
+  }
+}
+
+// Height 2: the leaves one bit away (with freedom >= 1 also across 2³
+// blocks, so a block may empty or fill).
+void leafTargets(const Dag& dag, const std::vector<uint64_t>& erc, uint64_t maxRefCount,
+                 int freedom, int threads, HeightLists& lists) {
+  const size_t n = dag.leaves.size();
+  std::vector<std::pair<uint64_t, uint32_t>> sorted(n);
+  for (size_t i = 0; i < n; ++i) sorted[i] = {dag.leaves[i], static_cast<uint32_t>(i)};
+  std::sort(sorted.begin(), sorted.end());
+  std::vector<uint64_t> words(n);
+  for (size_t i = 0; i < n; ++i) words[i] = sorted[i].first;
+  constexpr size_t kBlock = 4096;
+  std::vector<Part> parts((n + kBlock - 1) / kBlock);
+  parallelBlocks(n, kBlock, threads, [&](size_t begin, size_t end) {
+    Part& part = parts[begin / kBlock];
+    for (uint32_t x = static_cast<uint32_t>(begin); x < end; ++x) {
+      if (erc[x] > maxRefCount) continue;
+      const uint64_t w = dag.leaves[x];
+      const uint8_t blocks = blockMask(w);
+      NearestList list;
+      for (int b = 0; b < 64; ++b) {
+        const uint64_t f = w ^ (uint64_t{1} << b);
+        if (f == 0) continue;
+        const auto it = std::lower_bound(words.begin(), words.end(), f);
+        if (it == words.end() || *it != f) continue;
+        if (freedom < 1 && blockMask(f) != blocks) continue;
+        const uint32_t y = sorted[static_cast<size_t>(it - words.begin())].second;
+        list.offer(y, 1, erc[y]);
+      }
+      part.comparisons += 64;
+      part.keep(x, list);
+    }
+  });
+  gather(lists, parts);
+}
+
+// Voxel difference of two subtrees of height h whose structure may differ in
+// the lowest `freedom` heights (1: 2³ blocks, 2: also whole leaves under a
+// height-3 node); false when it differs higher up. Stops once acc > limit.
+bool descend(const Dag& dag, int h, uint32_t a, uint32_t b, uint64_t limit, int freedom,
+             uint64_t& acc) {
+  if (a == b) return true;
+  if (h == kLeafHeight) {
+    const uint64_t wa = dag.leaves[a], wb = dag.leaves[b];
+    if (freedom < 1 && blockMask(wa) != blockMask(wb)) return false;
+    acc += static_cast<uint64_t>(popcount64(wa ^ wb));
+    return true;
+  }
+  const InteriorLevel& l = dag.level(h);
+  const uint8_t ma = l.masks[a], mb = l.masks[b];
+  uint32_t ca = l.firstChild[a], cb = l.firstChild[b];
+  if (ma == mb) {
+    const uint32_t k = l.firstChild[a + 1] - ca;
+    for (uint32_t i = 0; i < k; ++i) {
+      if (!descend(dag, h - 1, l.children[ca + i], l.children[cb + i], limit, freedom, acc))
+        return false;
+      if (acc > limit) return true;
+    }
+    return true;
+  }
+  if (h != 3 || freedom < 2) return false;
+  for (int o = 0; o < 8; ++o) {
+    const bool inA = ma >> o & 1, inB = mb >> o & 1;
+    uint64_t x = 0;
+    if (inA) x = dag.leaves[l.children[ca++]];
+    if (inB) x ^= dag.leaves[l.children[cb++]];
+    acc += static_cast<uint64_t>(popcount64(x));
+  }
+  return true;
+}
+
+constexpr uint64_t kDiffers = UINT64_MAX;
+
+uint64_t distance(const Dag& dag, int h, uint32_t a, uint32_t b, uint64_t limit, int freedom) {
+  uint64_t acc = 0;
+  return descend(dag, h, a, b, limit, freedom, acc) ? acc : kDiffers;
+}
+
+// The distance of two height-3 nodes, kDiffers unless their topology
+// (child mask and leaves' block masks) is equal: the hot comparison, with
+// the popcount instruction where the processor has it.
+template <int (*Popcount)(uint64_t)>
+inline uint64_t height3Distance(const Dag& dag, uint32_t a, uint32_t b) {
+  const InteriorLevel& l = dag.level(3);
+  if (l.masks[a] != l.masks[b]) return kDiffers;
+  const uint32_t fa = l.firstChild[a], fb = l.firstChild[b];
+  const uint32_t k = l.firstChild[a + 1] - fa;
+  uint64_t d = 0;
+  for (uint32_t i = 0; i < k; ++i) {
+    const uint64_t wa = dag.leaves[l.children[fa + i]], wb = dag.leaves[l.children[fb + i]];
+    if (blockMask(wa) != blockMask(wb)) return kDiffers;
+    d += static_cast<uint64_t>(Popcount(wa ^ wb));
+  }
+  return d;
+}
+using Height3Fn = uint64_t (*)(const Dag&, uint32_t, uint32_t);
+using RowsFn = uint64_t (*)(const uint64_t*, const uint64_t*);
+// The same from the two nodes' eight leaf words side by side, topology
+// known equal.
+uint64_t rowsDistancePortable(const uint64_t* a, const uint64_t* b) {
+  uint64_t d = 0;
+  for (int o = 0; o < 8; ++o) d += static_cast<uint64_t>(popcount64(a[o] ^ b[o]));
+  return d;
+}
+uint64_t height3DistancePortable(const Dag& dag, uint32_t a, uint32_t b) {
+  return height3Distance<popcount64>(dag, a, b);
+}
+#if defined(__x86_64__) && !defined(__POPCNT__)
+__attribute__((target("popcnt"))) inline int hardwarePopcount(uint64_t v) {
+  return __builtin_popcountll(v);
+}
+__attribute__((target("popcnt"))) uint64_t height3DistancePopcnt(const Dag& dag, uint32_t a,
+                                                                 uint32_t b) {
+  const InteriorLevel& l = dag.level(3);
+  if (l.masks[a] != l.masks[b]) return kDiffers;
+  const uint32_t fa = l.firstChild[a], fb = l.firstChild[b];
+  const uint32_t k = l.firstChild[a + 1] - fa;
+  uint64_t d = 0;
+  for (uint32_t i = 0; i < k; ++i) {
+    const uint64_t wa = dag.leaves[l.children[fa + i]], wb = dag.leaves[l.children[fb + i]];
+    if (blockMask(wa) != blockMask(wb)) return kDiffers;
+    d += static_cast<uint64_t>(hardwarePopcount(wa ^ wb));
+  }
+  return d;
+}
+__attribute__((target("popcnt"))) uint64_t rowsDistancePopcnt(const uint64_t* a,
+                                                              const uint64_t* b) {
+  uint64_t d = 0;
+  for (int o = 0; o < 8; ++o) d += static_cast<uint64_t>(hardwarePopcount(a[o] ^ b[o]));
+  return d;
+}
+Height3Fn height3Fn() {
+  return __builtin_cpu_supports("popcnt") ? height3DistancePopcnt : height3DistancePortable;
+}
+RowsFn rowsFn() {
+  return __builtin_cpu_supports("popcnt") ? rowsDistancePopcnt : rowsDistancePortable;
+}
+#else
+Height3Fn height3Fn() { return height3DistancePortable; }
+RowsFn rowsFn() { return rowsDistancePortable; }
+#endif
+
+// Heights >= 3. Only nodes of one group (equal `hash`, then checked equal
+// topology) are compared. Inside a group the Hamming distance is a metric, so
+// the distances to two pivots bound every other from below: sorted by the
+// distance to the first pivot, the scan runs outward from each member and
+// stops once that difference exceeds the distance still of interest, which
+// shrinks as nearer targets are found; the second pivot filters before the
+// full comparison. Which targets are found does not depend on the scan order
+// (NearestList keeps the best by distance, ERC, id).
+void interiorTargets(const Dag& dag, int h, const std::vector<uint32_t>& hash,
+                     const std::vector<uint64_t>& erc, uint64_t maxRefCount, uint64_t m,
+                     int freedom, int threads, HeightLists& lists) {
+  const uint32_t n = dag.nodeCount(h);
+  std::vector<uint32_t> order(n);
+  // Groups of equal hash, each node's class inside its group (a hash
+  // collision puts nodes of other topology into further classes) and its
+  // distances to its class's two pivots.
+  std::vector<uint32_t> cls(n, 0), groupOf(n);
+  std::vector<uint64_t> d1(n, 0), d2(n, 0);
+  {
+    std::vector<std::pair<uint32_t, uint32_t>> byHash(n);
+    for (uint32_t i = 0; i < n; ++i) byHash[i] = {hash[i], i};
+    std::sort(byHash.begin(), byHash.end());
+    std::vector<uint32_t> begins;
+    for (uint32_t i = 0; i < n; ++i) {
+      if (i == 0 || byHash[i].first != byHash[i - 1].first) begins.push_back(i);
+      order[i] = byHash[i].second;
+    }
+    begins.push_back(n);
+    const size_t groups = begins.size() - 1;
+    const Height3Fn fast3 = height3Fn();
+    auto full = [&](uint32_t a, uint32_t b) {
+      return h == 3 ? fast3(dag, a, b) : distance(dag, h, a, b, UINT64_MAX - 1, freedom);
+    };
+    // Each group's first pivot is its lowest id, the second the node
+    // farthest from it (the lowest id among the farthest). Nodes of another
+    // topology (a hash collision) are pivoted again among themselves.
+    std::vector<uint32_t> pivot1(n), pivot2(n, UINT32_MAX);
+    for (size_t g = 0; g < groups; ++g) {
+      for (uint32_t i = begins[g]; i < begins[g + 1]; ++i) {
+        groupOf[order[i]] = static_cast<uint32_t>(g);
+        pivot1[i] = order[begins[g]];
+      }
+    }
+    std::vector<uint8_t> differs(n, 0);
+    auto distancesTo = [&](const std::vector<uint32_t>& pivot, std::vector<uint64_t>& out,
+                           uint32_t from, uint32_t to, bool mark) {
+      parallelBlocks(to - from, 4096, threads, [&](size_t b0, size_t b1) {
+        for (size_t i = from + b0; i < from + b1; ++i) {
+          if (pivot[i] == UINT32_MAX) continue;
+          const uint64_t d = full(pivot[i], order[i]);
+          if (d == kDiffers) {
+            if (mark) differs[i] = 1;
+            out[order[i]] = 0;
+          } else {
+            out[order[i]] = d;
+          }
+        }
+      });
+    };
+    distancesTo(pivot1, d1, 0, n, true);
+    std::vector<uint32_t> pending, rest, mine;
+    for (size_t g = 0; g < groups; ++g) {
+      const uint32_t b = begins[g], e = begins[g + 1];
+      if (e - b < 2) continue;
+      bool collided = false;
+      uint32_t p2 = order[b];
+      for (uint32_t i = b; i < e; ++i) {
+        if (differs[i]) {
+          collided = true;
+          continue;
+        }
+        const uint32_t v = order[i];
+        if (d1[v] > d1[p2] || (d1[v] == d1[p2] && v < p2)) p2 = v;
+      }
+      for (uint32_t i = b; i < e; ++i) pivot2[i] = differs[i] ? UINT32_MAX : p2;
+      if (!collided) continue;
+      // Rare: the nodes of other topology, class by class.
+      pending.clear();
+      for (uint32_t i = b; i < e; ++i) {
+        if (differs[i]) pending.push_back(order[i]);
+      }
+      for (uint32_t c = 1; !pending.empty(); ++c) {
+        const uint32_t q1 = pending[0];
+        rest.clear();
+        mine.clear();
+        uint32_t q2 = q1;
+        for (uint32_t v : pending) {
+          const uint64_t d = full(q1, v);
+          if (d == kDiffers) {
+            rest.push_back(v);
+            continue;
+          }
+          mine.push_back(v);
+          cls[v] = c;
+          d1[v] = d;
+          if (d > d1[q2] || (d == d1[q2] && v < q2)) q2 = v;
+        }
+        for (uint32_t v : mine) d2[v] = full(q2, v);
+        pending.swap(rest);
+      }
+    }
+    distancesTo(pivot2, d2, 0, n, false);
+  }
+  // Nodes by (group, class, distance to the first pivot, id).
+  std::sort(order.begin(), order.end(), [&](uint32_t a, uint32_t b) {
+    if (groupOf[a] != groupOf[b]) return groupOf[a] < groupOf[b];
+    if (cls[a] != cls[b]) return cls[a] < cls[b];
+    if (d1[a] != d1[b]) return d1[a] < d1[b];
+    return a < b;
+  });
+  std::vector<uint32_t> runBegin(n), runEnd(n);
+  auto sameRun = [&](uint32_t a, uint32_t b) {
+    return groupOf[a] == groupOf[b] && cls[a] == cls[b];
+  };
+  for (uint32_t i = 0; i < n; ++i)
+    runBegin[i] = (i > 0 && sameRun(order[i - 1], order[i])) ? runBegin[i - 1] : i;
+  for (uint32_t i = n; i-- > 0;)
+    runEnd[i] = (i + 1 < n && sameRun(order[i + 1], order[i])) ? runEnd[i + 1] : i + 1;
+
+  const RowsFn rowDistance = rowsFn();
+  const InteriorLevel& l = dag.level(h);
+  constexpr size_t kBlock = 256;
+  std::vector<Part> parts((n + kBlock - 1) / kBlock);
+  parallelBlocks(n, kBlock, threads, [&](size_t begin, size_t end) {
+    Part& part = parts[begin / kBlock];
+    bool any = false;
+    for (size_t i = begin; i < end && !any; ++i)
+      any = runEnd[i] - runBegin[i] > 1 && erc[order[i]] <= maxRefCount;
+    if (!any) return;
+    // Height 3: the leaf words of the rows the scans can reach (within m of
+    // the block's first and last distance to the pivot) side by side, zero
+    // where a child is absent, so that a comparison is eight popcounts.
+    std::vector<uint64_t> words;
+    size_t span = 0;
+    if (h == 3) {
+      auto before = [&](uint32_t pos, uint64_t v) { return d1[order[pos]] < v; };
+      const uint64_t firstD = d1[order[begin]], lastD = d1[order[end - 1]];
+      size_t lo = runBegin[begin], hi = runEnd[end - 1];
+      {
+        size_t a = lo, b = begin;  // first position in [a, b] with d1 >= firstD - m
+        const uint64_t v = firstD > m ? firstD - m : 0;
+        while (a < b) {
+          const size_t mid = (a + b) / 2;
+          if (before(static_cast<uint32_t>(mid), v))
+            a = mid + 1;
+          else
+            b = mid;
+        }
+        lo = a;
+      }
+      {
+        size_t a = end - 1, b = hi;  // first position in [a, b) with d1 > lastD + m
+        const uint64_t v = lastD + m + 1;
+        while (a < b) {
+          const size_t mid = (a + b) / 2;
+          if (before(static_cast<uint32_t>(mid), v))
+            a = mid + 1;
+          else
+            b = mid;
+        }
+        hi = a;
+      }
+      span = lo;
+      words.assign((hi - lo) * 8, 0);
+      for (size_t i = lo; i < hi; ++i) {
+        const uint32_t node = order[i];
+        uint64_t* w = &words[(i - lo) * 8];
+        uint32_t c = l.firstChild[node];
+        for (int o = 0; o < 8; ++o) {
+          if (l.masks[node] >> o & 1) w[o] = dag.leaves[l.children[c++]];
+        }
+      }
+    }
+    for (size_t i = begin; i < end; ++i) {
+      const uint32_t x = order[i];
+      if (erc[x] > maxRefCount || runEnd[i] - runBegin[i] < 2) continue;
+      NearestList list;
+      auto consider = [&](size_t j) {
+        const uint32_t y = order[j];
+        const uint64_t limit = list.limit(m);
+        const uint64_t b2 = d2[x] > d2[y] ? d2[x] - d2[y] : d2[y] - d2[x];
+        if (b2 > limit) return;
+        ++part.comparisons;
+        const uint64_t d = h == 3 ? rowDistance(&words[(i - span) * 8], &words[(j - span) * 8])
+                                  : distance(dag, h, x, y, limit, freedom);
+        if (d != kDiffers && d <= limit) list.offer(y, d, erc[y]);
+      };
+      size_t down = i, up = i + 1;
+      for (;;) {
+        const uint64_t limit = list.limit(m);
+        const bool canDown = down > runBegin[i] && d1[x] - d1[order[down - 1]] <= limit;
+        const bool canUp = up < runEnd[i] && d1[order[up]] - d1[x] <= limit;
+        if (!canDown && !canUp) break;
+        if (canDown && (!canUp || d1[x] - d1[order[down - 1]] <= d1[order[up]] - d1[x])) {
+          consider(--down);
+        } else {
+          consider(up++);
+        }
+      }
+      part.keep(x, list);
+    }
+  });
+  gather(lists, parts);
+}
+
+uint64_t nodeBytes(const Dag& dag, int h, uint32_t id) {
+  if (h == kLeafHeight)
+    return 4 * (1 + static_cast<uint64_t>(popcount8(blockMask(dag.leaves[id]))));
+  const InteriorLevel& l = dag.level(h);
+  return 4 * (1 + l.firstChild[id + 1] - l.firstChild[id]);
+}
+
+// Walks the descendants all of whose occurrences lie inside `member`'s
+// (those replacing it makes unreachable), skipping targets and what lies
+// only below them; returns the member's and their bytes. With `flags`,
+// marks them gone.
+struct Walk {
+  std::vector<std::pair<uint32_t, uint64_t>> here, below;
+};
+uint64_t exclusiveBytes(const Dag& dag, const std::vector<std::vector<uint64_t>>& erc, int h,
+                        uint32_t member, Walk& w, std::vector<std::vector<uint8_t>>* flags) {
+  const uint64_t base = erc[static_cast<size_t>(h)][member];
+  uint64_t bytes = nodeBytes(dag, h, member);
+  w.here.assign(1, {member, 1});
+  for (int k = h; k > kLeafHeight && !w.here.empty(); --k) {
+    const InteriorLevel& l = dag.level(k);
+    w.below.clear();
+    for (const auto& [node, count] : w.here) {
+      for (uint32_t c = l.firstChild[node]; c < l.firstChild[node + 1]; ++c)
+        w.below.emplace_back(l.children[c], count);
+    }
+    std::sort(w.below.begin(), w.below.end());
+    w.here.clear();
+    const std::vector<uint64_t>& e = erc[static_cast<size_t>(k - 1)];
+    std::vector<uint8_t>* f = flags ? &(*flags)[static_cast<size_t>(k - 1)] : nullptr;
+    for (size_t i = 0; i < w.below.size();) {
+      uint64_t count = 0;
+      size_t j = i;
+      for (; j < w.below.size() && w.below[j].first == w.below[i].first; ++j)
+        count += w.below[j].second;
+      const uint32_t node = w.below[i].first;
+      i = j;
+      if (count * base != e[node]) continue;
+      if (f && ((*f)[node] & kIsTarget)) continue;
+      bytes += nodeBytes(dag, k - 1, node);
+      if (f) (*f)[node] |= kNoMember | kNoTarget;
+      w.here.emplace_back(node, count);
+    }
+  }
+  return bytes;
+}
+
+}  // namespace
+
+struct RateDistortion::Impl {
+  const Dag& dag;
+  const std::vector<std::vector<uint64_t>>& erc;
+  const LossyOptions& options;
+  double diffFactor;
+  uint64_t maxRefCount;
+  int threads;
+  bool keepLists;
+  int freedom;
+  std::vector<std::vector<uint32_t>> hashes;  // grouping hash per height >= 3
+  std::vector<HeightLists> lists;             // with keepLists, per height
+  std::vector<std::vector<uint8_t>> flags;
+  bool prepared = false;
+  double maxGain = 0;  // of every height's lists computed so far
+
+  Impl(const Dag& d, const std::vector<std::vector<uint64_t>>& e, const LossyOptions& o, double p,
+       uint64_t r, int t, bool k)
+      : dag(d),
+        erc(e),
+        options(o),
+        diffFactor(p),
+        maxRefCount(r),
+        threads(t),
+        keepLists(k),
+        freedom(std::clamp(o.looseTopology, 0, 2)) {}
+
+  bool progress(uint64_t done, uint64_t total) const {
+    return !options.progress || options.progress({"lossy", done, total});
+  }
+
+  // The structure freedom at height h: height 3 is grouped by its exact
+  // topology, height 4 at most by structure down to height 3.
+  int freedomAt(int h) const { return h <= 3 ? 0 : h == 4 ? std::min(freedom, 1) : freedom; }
+
+  void computeHashes() {
+    // Three hash chains bottom up: exact topology; blind to 2³ blocks; blind
+    // to leaves too. Each height groups by the one its freedom allows.
+    hashes.assign(static_cast<size_t>(dag.levels) + 1, {});
+    std::vector<uint64_t> exact, blind1, blind2, up0, up1, up2;
+    exact = topologyHashesAt(dag, kLeafHeight, {});
+    blind1.assign(dag.leaves.size(), 0x9e3779b97f4a7c15ULL);
+    blind2 = blind1;
+    for (int h = 3; h < dag.levels; ++h) {
+      up0 = topologyHashesAt(dag, h, exact);
+      up1 = topologyHashesAt(dag, h, blind1);
+      if (h == 3) {
+        up2.assign(dag.nodeCount(3), 0x51ed270b27d4eb4fULL);
+      } else {
+        up2 = topologyHashesAt(dag, h, blind2);
+      }
+      const int f = freedomAt(h);
+      const std::vector<uint64_t>& use = f == 0 ? up0 : f == 1 ? up1 : up2;
+      std::vector<uint32_t>& out = hashes[static_cast<size_t>(h)];
+      out.resize(use.size());
+      for (size_t i = 0; i < use.size(); ++i) out[i] = static_cast<uint32_t>(use[i] >> 32);
+      exact.swap(up0);
+      blind1.swap(up1);
+      blind2.swap(up2);
+    }
+  }
+
+  HeightLists computeLists(int h) {
+    const auto t0 = Clock::now();
+    HeightLists hl;
+    const std::vector<uint64_t>& e = erc[static_cast<size_t>(h)];
+    if (h == kLeafHeight) {
+      leafTargets(dag, e, maxRefCount, freedom, threads, hl);
+    } else {
+      interiorTargets(dag, h, hashes[static_cast<size_t>(h)], e, maxRefCount,
+                      similarityThreshold(h, diffFactor), freedomAt(h), threads, hl);
+    }
+    // Savings before any merge: no target lies below this height yet when
+    // a selection reaches it, so they hold for every selection.
+    hl.saving.resize(hl.members.size());
+    parallelBlocks(hl.members.size(), 1024, threads, [&](size_t begin, size_t end) {
+      Walk w;
+      for (size_t i = begin; i < end; ++i)
+        hl.saving[i] = exclusiveBytes(dag, erc, h, hl.members[i], w, nullptr);
+    });
+    std::vector<double> gain(hl.members.size());
+    for (size_t i = 0; i < hl.members.size(); ++i)
+      gain[i] = static_cast<double>(hl.saving[i]) /
+                static_cast<double>(e[hl.members[i]] * hl.near[hl.first[i]].distance);
+    for (double g : gain) maxGain = std::max(maxGain, g);
+    hl.order.resize(hl.members.size());
+    for (uint32_t i = 0; i < hl.order.size(); ++i) hl.order[i] = i;
+    std::sort(hl.order.begin(), hl.order.end(), [&](uint32_t a, uint32_t b) {
+      return gain[a] != gain[b] ? gain[a] > gain[b] : hl.members[a] < hl.members[b];
+    });
+    hl.seconds = secondsSince(t0);
+    return hl;
+  }
+};
+
+RateDistortion::RateDistortion(const Dag& dag, const std::vector<std::vector<uint64_t>>& erc,
+                               const LossyOptions& options, double diffFactor, uint64_t maxRefCount,
+                               int threads, bool keepLists)
+    : impl_(
+          std::make_unique<Impl>(dag, erc, options, diffFactor, maxRefCount, threads, keepLists)) {}
+
+RateDistortion::~RateDistortion() = default;
+
+Status RateDistortion::prepare() {
+  Impl& s = *impl_;
+  if (s.prepared) return Status::ok();
+  s.computeHashes();
+  if (s.keepLists) {
+    const int top = s.dag.levels - 1;
+    s.lists.resize(static_cast<size_t>(s.dag.levels));
+    for (int h = top; h >= kLeafHeight; --h) {
+      s.lists[static_cast<size_t>(h)] = s.computeLists(h);
+      if (!s.progress(static_cast<uint64_t>(top - h + 1), static_cast<uint64_t>(top - 1)))
+        return cancelled("the lossy pass was cancelled");
+    }
+  }
+  s.prepared = true;
+  return Status::ok();
+}
+
+double RateDistortion::maxGain() const { return impl_->maxGain; }
+
+Result<RateDistortionSelection> RateDistortion::select(double gain, double tieGain,
+                                                       uint64_t tieBudget, uint64_t cap) {
+  tieGain = std::min(tieGain, gain);
+  uint64_t tieUsed = 0;
+  LSVDAG_RETURN_IF_ERROR(prepare());
+  Impl& s = *impl_;
+  const Dag& dag = s.dag;
+  const int top = dag.levels - 1;
+  RateDistortionSelection sel;
+  sel.rewire.resize(static_cast<size_t>(dag.levels));
+  sel.heights.resize(static_cast<size_t>(std::max(top - 1, 0)));
+  s.flags.resize(static_cast<size_t>(dag.levels) + 1);
+  for (int h = kLeafHeight; h <= dag.levels; ++h)
+    s.flags[static_cast<size_t>(h)].assign(dag.nodeCount(h), 0);
+  Walk walk;
+  struct Queued {
+    double gain;
+    uint32_t node;
+    uint32_t index;  // into the height's members
+    uint32_t near;   // which of its targets
+  };
+  // Best first: the larger gain, then the lower node id.
+  auto worse = [](const Queued& a, const Queued& b) {
+    return a.gain != b.gain ? a.gain < b.gain : a.node > b.node;
+  };
+  for (int h = top; h >= kLeafHeight; --h) {
+    HeightLists computed;
+    if (!s.keepLists) computed = s.computeLists(h);
+    const HeightLists& hl = s.keepLists ? s.lists[static_cast<size_t>(h)] : computed;
+    LossyHeightStats& hr = sel.heights[static_cast<size_t>(h - kLeafHeight)];
+    hr.height = h;
+    hr.nodes = dag.nodeCount(h);
+    hr.candidates = hl.members.size();
+    hr.comparisons = hl.comparisons;
+    hr.edges = hl.near.size();
+    hr.similaritySeconds = hl.seconds;
+    const auto t0 = Clock::now();
+    const std::vector<uint64_t>& e = s.erc[static_cast<size_t>(h)];
+    std::vector<uint8_t>& f = s.flags[static_cast<size_t>(h)];
+    auto gainOf = [&](uint32_t i, uint32_t k) {
+      return static_cast<double>(hl.saving[i]) /
+             static_cast<double>(e[hl.members[i]] * hl.near[hl.first[i] + k].distance);
+    };
+    // Members in the order of their gain with their nearest target; one that
+    // finds that target taken goes back into the queue with its next one.
+    std::priority_queue<Queued, std::vector<Queued>, decltype(worse)> requeued(worse);
+    size_t next = 0;
+    for (;;) {
+      Queued q;
+      const bool haveNext = next < hl.order.size();
+      const Queued fresh = haveNext ? Queued{gainOf(hl.order[next], 0), hl.members[hl.order[next]],
+                                             hl.order[next], 0}
+                                    : Queued{0, 0, 0, 0};
+      if (!requeued.empty() && (!haveNext || worse(fresh, requeued.top()))) {
+        q = requeued.top();
+        requeued.pop();
+      } else if (haveNext) {
+        q = fresh;
+        ++next;
+      } else {
+        break;
+      }
+      if (q.gain < tieGain) break;
+      const uint32_t x = hl.members[q.index];
+      if (f[x] & kNoMember) continue;
+      const uint32_t end = hl.first[q.index + 1] - hl.first[q.index];
+      uint32_t k = q.near;
+      while (k < end && (f[hl.near[hl.first[q.index] + k].node] & kNoTarget)) ++k;
+      if (k == end) continue;
+      if (k != q.near) {
+        const double g = gainOf(q.index, k);
+        if (g >= tieGain) requeued.push({g, q.node, q.index, k});
+        continue;
+      }
+      const Near& t = hl.near[hl.first[q.index] + k];
+      const uint64_t cost = e[x] * t.distance;
+      const bool tie = q.gain < gain;
+      if (cost > cap - sel.voxelsBound || (tie && cost > tieBudget - tieUsed)) continue;
+      if (tie) tieUsed += cost;
+      exclusiveBytes(dag, s.erc, h, x, walk, &s.flags);
+      f[x] |= kNoMember | kNoTarget;
+      f[t.node] |= kIsTarget | kNoMember;
+      // Nothing at or below the target may change.
+      if (!(f[t.node] & kDownClosed)) {
+        f[t.node] |= kDownClosed;
+        std::vector<std::pair<int, uint32_t>> stack{{h, t.node}};
+        while (!stack.empty()) {
+          const auto [k2, id] = stack.back();
+          stack.pop_back();
+          if (k2 <= kLeafHeight) continue;
+          const InteriorLevel& l = dag.level(k2);
+          std::vector<uint8_t>& fb = s.flags[static_cast<size_t>(k2 - 1)];
+          for (uint32_t c = l.firstChild[id]; c < l.firstChild[id + 1]; ++c) {
+            const uint32_t child = l.children[c];
+            if (fb[child] & kDownClosed) continue;
+            fb[child] |= kDownClosed | kNoMember;
+            stack.push_back({k2 - 1, child});
+          }
+        }
+      }
+      std::vector<uint32_t>& map = sel.rewire[static_cast<size_t>(h)];
+      if (map.empty()) {
+        map.resize(dag.nodeCount(h));
+        for (uint32_t i = 0; i < map.size(); ++i) map[i] = i;
+      }
+      map[x] = t.node;
+      ++hr.replaced;
+      hr.voxelsChanged += cost;
+      ++sel.merges;
+      sel.voxelsBound += cost;
+      sel.bytesSaved += hl.saving[q.index];
+    }
+    hr.clusteringSeconds = secondsSince(t0);
+    if (!s.progress(static_cast<uint64_t>(top - h + 1), static_cast<uint64_t>(top - 1)))
+      return cancelled("the lossy pass was cancelled");
+  }
+  return sel;
+}
+
+}  // namespace lsvdag::detail

@@ -1,0 +1,69 @@
+// The rate-distortion method of the lossy pass (docs/lossy-pass.md §16): each
+// rare subtree's nearest subtrees of its height, merges taken from the top
+// height down while they save at least `gain` bytes per voxel changed.
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <vector>
+
+#include "dag/reduce.h"
+#include "lsvdag/dag.h"
+#include "lsvdag/lossy.h"
+
+namespace lsvdag::detail {
+
+/// The merges chosen at one gain.
+struct RateDistortionSelection {
+  Rewire rewire;
+  std::vector<LossyHeightStats> heights;  // 2 .. levels-1, bottom up
+  uint64_t merges = 0;
+  /// Sum over the merges of ERC(member) · d(member, target): at least the
+  /// voxels changed, and equal to them when no member occurs inside another
+  /// member's region (always with maxRefCount 1).
+  uint64_t voxelsBound = 0;
+  /// Bytes the merges make unreachable, in the paper tool's accounting,
+  /// before the re-merge finds the parents that became equal.
+  uint64_t bytesSaved = 0;
+};
+
+/// The similarity search, done once for any number of selections.
+class RateDistortion {
+ public:
+  /// `dag` (canonical) and `erc` (its effective reference counts) must
+  /// outlive this object; `diffFactor` and `maxRefCount` are the values in
+  /// force. With `keepLists`, prepare() finds every height's nearest targets
+  /// once (about 80 bytes per candidate) for all later selections; without,
+  /// each select() finds them again, one height at a time. The merges are
+  /// the same either way.
+  RateDistortion(const Dag& dag, const std::vector<std::vector<uint64_t>>& erc,
+                 const LossyOptions& options, double diffFactor, uint64_t maxRefCount, int threads,
+                 bool keepLists);
+  ~RateDistortion();
+  RateDistortion(const RateDistortion&) = delete;
+  RateDistortion& operator=(const RateDistortion&) = delete;
+
+  /// The topology hashes and, with keepLists, every height's targets. Fails
+  /// only when the progress callback cancels.
+  Status prepare();
+
+  /// The merges that save at least `gain` bytes per voxel changed, heights
+  /// top down; also those of gain in [tieGain, gain) while their bound of
+  /// changed voxels stays within `tieBudget`, and none beyond a bound of
+  /// `cap` in all. Fails only when the progress callback cancels.
+  Result<RateDistortionSelection> select(double gain, double tieGain, uint64_t tieBudget,
+                                         uint64_t cap);
+  Result<RateDistortionSelection> select(double gain) { return select(gain, gain, 0, UINT64_MAX); }
+
+  /// The largest gain of any candidate merge (0 when there is none), once
+  /// every height's targets were found (by prepare() with keepLists, or by a
+  /// select()). Any gain above it selects nothing, and gain 0 every merge the
+  /// rules allow.
+  double maxGain() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace lsvdag::detail

@@ -1,0 +1,58 @@
+// Small test scenes for the lossy pass, and a brute-force voxel difference.
+#pragma once
+
+#include <cmath>
+#include <cstdint>
+#include <set>
+#include <vector>
+
+#include "support/test_support.h"
+
+namespace lsvdag::testing {
+
+using VoxelSet = std::set<Voxel>;
+
+inline uint64_t bruteForceDifference(const VoxelSet& a, const VoxelSet& b) {
+  uint64_t d = 0;
+  for (const Voxel& v : a) d += b.count(v) ? 0 : 1;
+  for (const Voxel& v : b) d += a.count(v) ? 0 : 1;
+  return d;
+}
+
+// A noisy shell: surface-like, so that many subtrees are rare and similar.
+inline std::vector<Voxel> noisyShell(int levels, uint64_t seed, double noise = 0.15) {
+  Rng rng(seed);
+  const double side = static_cast<double>(1u << levels);
+  const double c = side / 2, r = side * 0.38;
+  std::vector<Voxel> voxels;
+  for (uint32_t x = 0; x < (1u << levels); ++x) {
+    for (uint32_t y = 0; y < (1u << levels); ++y) {
+      for (uint32_t z = 0; z < (1u << levels); ++z) {
+        const double d = std::sqrt((x + 0.5 - c) * (x + 0.5 - c) + (y + 0.5 - c) * (y + 0.5 - c) +
+                                   (z + 0.5 - c) * (z + 0.5 - c));
+        const double wobble = 1.0 + 0.6 * std::sin(0.21 * x) * std::cos(0.17 * y);
+        if (std::fabs(d - r) < wobble && rng.uniform(0, 1) > noise) voxels.push_back({x, y, z});
+      }
+    }
+  }
+  return voxels;
+}
+
+// Block-aligned slabs, two voxels thick, whose row within each 16³ region
+// depends on the region (five topologies), with sparse holes: many similar
+// height-3 subtrees in a few topology groups.
+inline std::vector<Voxel> holeySlabs(int levels, uint64_t seed) {
+  Rng rng(seed);
+  std::vector<Voxel> voxels;
+  for (uint32_t x = 0; x < (1u << levels); ++x) {
+    for (uint32_t y = 0; y < (1u << levels); ++y) {
+      for (uint32_t z = 0; z < (1u << levels); ++z) {
+        const uint32_t row = ((x >> 4) + 3 * (y >> 4) + 5 * (z >> 4)) % 5;
+        if (((z & 15) >> 1) == row && rng.uniform(0, 1) > 0.01) voxels.push_back({x, y, z});
+      }
+    }
+  }
+  return voxels;
+}
+
+}  // namespace lsvdag::testing
