@@ -115,9 +115,11 @@ def run_convert(convert, args, workdir):
     return seconds, rss_kb, s
 
 
-def lossy_args(diff_factor=None, inflation=None, max_refcount=None, max_error=None, strict=False):
-    """The --lossy options; None leaves the converter's default."""
-    a = ["--lossy"]
+def lossy_args(diff_factor=None, inflation=None, max_refcount=None, max_error=None, strict=False,
+               method="paper"):
+    """The --lossy options; None leaves the converter's default. This script
+    measures the paper's method (--method paper); bench_rd.py the default."""
+    a = ["--lossy", "--method", method]
     if diff_factor is not None:
         a += ["--diff-factor", repr(float(diff_factor))]
     if inflation is not None:

@@ -32,21 +32,10 @@ TEST(LossyPass, ExactErrorEqualsABruteForceDiff) {
       const Dag dag = buildFromVoxels(levels, noisyShell(levels, 100 + levels));
       LossyOptions o = paperOptions();
       o.diffFactor = p;
+      SCOPED_TRACE("L=" + std::to_string(levels) + " p=" + std::to_string(p));
       const LossyResult r = compress(dag, o);
-      ASSERT_TRUE(checkStructure(r.dag).isOk());
-      EXPECT_TRUE(isCanonical(r.dag));
-      const VoxelSet before = voxelSet(dag), after = voxelSet(r.dag);
-      const uint64_t brute = bruteForceDifference(before, after);
-      EXPECT_EQ(r.stats.voxels, before.size());
-      EXPECT_EQ(r.stats.voxelsChanged, brute) << "L=" << levels << " p=" << p;
       // The per-height sums of ERC × distance account for every changed voxel.
-      uint64_t perHeight = 0, replaced = 0;
-      for (const LossyHeightStats& h : r.stats.heights) {
-        perHeight += h.voxelsChanged;
-        replaced += h.replaced;
-      }
-      EXPECT_EQ(perHeight, brute);
-      EXPECT_EQ(replaced, r.stats.merges);
+      const uint64_t brute = expectExactError(dag, r, true);
       // diffVoxels agrees with the same count.
       auto diff = diffVoxels(dag, r.dag);
       ASSERT_TRUE(diff.isOk());

@@ -38,21 +38,10 @@ TEST(RateDistortion, IsTheDefaultAndItsErrorIsExact) {
       LossyOptions o;
       o.looseTopology = loose;
       o.minGain = 1.0;
+      SCOPED_TRACE("L=" + std::to_string(levels) + " loose " + std::to_string(loose));
       const LossyResult r = compress(dag, o);
-      ASSERT_TRUE(checkStructure(r.dag).isOk());
-      EXPECT_TRUE(isCanonical(r.dag));
-      const VoxelSet before = voxelSet(dag), after = voxelSet(r.dag);
-      const uint64_t brute = bruteForceDifference(before, after);
-      EXPECT_EQ(r.stats.voxels, before.size());
-      EXPECT_EQ(r.stats.voxelsChanged, brute) << "L=" << levels << " loose " << loose;
       // The per-height sums of ERC × distance bound the changed voxels.
-      uint64_t bound = 0, replaced = 0;
-      for (const LossyHeightStats& h : r.stats.heights) {
-        bound += h.voxelsChanged;
-        replaced += h.replaced;
-      }
-      EXPECT_GE(bound, brute);
-      EXPECT_EQ(replaced, r.stats.merges);
+      const uint64_t brute = expectExactError(dag, r, false);
       EXPECT_EQ(r.stats.gain, 1.0);
       EXPECT_EQ(r.stats.selections, 1u);
       if (levels >= 6) {

@@ -6,6 +6,7 @@
 #include <set>
 #include <vector>
 
+#include "lsvdag/lossy.h"
 #include "support/test_support.h"
 
 namespace lsvdag::testing {
@@ -53,6 +54,30 @@ inline std::vector<Voxel> holeySlabs(int levels, uint64_t seed) {
     }
   }
   return voxels;
+}
+
+// The checks every lossy result passes: well formed, canonical, its exact
+// error the brute-force count, and the per-height sums of ERC × distance
+// equal to it (`boundIsExact`) or at least it. Returns the brute-force count.
+inline uint64_t expectExactError(const Dag& dag, const LossyResult& r, bool boundIsExact) {
+  EXPECT_TRUE(checkStructure(r.dag).isOk());
+  EXPECT_TRUE(isCanonical(r.dag));
+  const VoxelSet before = voxelSet(dag), after = voxelSet(r.dag);
+  const uint64_t brute = bruteForceDifference(before, after);
+  EXPECT_EQ(r.stats.voxels, before.size());
+  EXPECT_EQ(r.stats.voxelsChanged, brute);
+  uint64_t perHeight = 0, replaced = 0;
+  for (const LossyHeightStats& h : r.stats.heights) {
+    perHeight += h.voxelsChanged;
+    replaced += h.replaced;
+  }
+  if (boundIsExact) {
+    EXPECT_EQ(perHeight, brute);
+  } else {
+    EXPECT_GE(perHeight, brute);
+  }
+  EXPECT_EQ(replaced, r.stats.merges);
+  return brute;
 }
 
 }  // namespace lsvdag::testing
