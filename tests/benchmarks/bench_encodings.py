@@ -146,7 +146,7 @@ def main():
             base = os.path.join(tmp, f"{model}-base.lsvdag")
             _, build_wall, _ = run([tools.convert, "-q", svdag, base], timed=True)
             lossy = os.path.join(tmp, f"{model}-lossy-base.lsvdag")
-            run([tools.convert, "-q", "--lossy", base, lossy], timed=True)
+            run([tools.convert, "-q", "--lossy", "--method", "paper", base, lossy], timed=True)
             for kind, src in (("lossless", base), ("lossy", lossy)):
                 res, info = encode_all(tools, src, tmp, f"{model}-{kind}")
                 err = float(info["metadata"].get("error", "0"))
@@ -188,7 +188,7 @@ def main():
                 base = os.path.join(tmp, f"{model}-{L}.lsvdag")
                 run([tools.convert, "-q", mesh, base, "--levels", str(L)])
                 lossy = os.path.join(tmp, f"{model}-{L}-lossy.lsvdag")
-                run([tools.convert, "-q", "--lossy", base, lossy])
+                run([tools.convert, "-q", "--lossy", "--method", "paper", base, lossy])
                 for kind, src in (("lossless", base), ("lossy", lossy)):
                     j = tools.info_json(src)
                     b = j["bytes_by_encoding"]

@@ -101,7 +101,7 @@ def run_one(convert, model, level, mode, a, work):
     if a.threads is not None:
         args += ["-j", str(a.threads)]
     if mode == "lossy":
-        args.append("--lossy")
+        args += ["--lossy", "--method", a.lossy_method]
     cmd = ["/usr/bin/time", "-v", convert] + args + ["-q", "--stats-json", stats]
     p = subprocess.run(cmd, capture_output=True, text=True)
     if p.returncode != 0:
@@ -253,6 +253,8 @@ def main():
     ap.add_argument("--memory-limit", default="4G",
                     help="--memory-limit for the converter, e.g. 4G, 512M; 'none' omits it (default 4G)")
     ap.add_argument("--tmpdir", help="--tmpdir for the converter (spill files)")
+    ap.add_argument("--lossy-method", choices=["rd", "paper"], default="paper",
+                    help="--method of the lossy rows (default paper, as in docs/benchmarks.md)")
     ap.add_argument("--threads", type=int, help="-j for the converter (default: the converter's, all cores)")
     ap.add_argument("--workdir", help="folder for the outputs (default: a new temporary folder, removed at the end)")
     ap.add_argument("--convert", default=DEFAULT_CONVERT,

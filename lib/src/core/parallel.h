@@ -17,32 +17,42 @@ inline int resolveThreads(int threads) {
   return static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
 }
 
-/// Calls body(begin, end) for consecutive blocks [begin, end) of [0, n), each
-/// at most `block` long, on up to `threads` threads (the caller's included).
-/// `body` must not throw.
+/// Calls body(worker, begin, end) for consecutive blocks [begin, end) of
+/// [0, n), each at most `block` long, on up to `threads` threads (the
+/// caller's included); `worker` in [0, threads) names the thread, so that a
+/// body can keep scratch space per worker. `body` must not throw.
 template <class Body>
-void parallelBlocks(size_t n, size_t block, int threads, const Body& body) {
+void parallelBlocksOnWorkers(size_t n, size_t block, int threads, const Body& body) {
   if (n == 0) return;
   block = std::max<size_t>(block, 1);
   const size_t blocks = (n + block - 1) / block;
   const size_t workers = std::min<size_t>(static_cast<size_t>(std::max(threads, 1)), blocks);
   if (workers <= 1) {
-    for (size_t b = 0; b < blocks; ++b) body(b * block, std::min(n, (b + 1) * block));
+    for (size_t b = 0; b < blocks; ++b) body(size_t{0}, b * block, std::min(n, (b + 1) * block));
     return;
   }
   std::atomic<size_t> next{0};
-  auto work = [&] {
+  auto work = [&](size_t worker) {
     for (;;) {
       const size_t b = next.fetch_add(1, std::memory_order_relaxed);
       if (b >= blocks) return;
-      body(b * block, std::min(n, (b + 1) * block));
+      body(worker, b * block, std::min(n, (b + 1) * block));
     }
   };
   std::vector<std::thread> pool;
   pool.reserve(workers - 1);
-  for (size_t t = 1; t < workers; ++t) pool.emplace_back(work);
-  work();
+  for (size_t t = 1; t < workers; ++t) pool.emplace_back(work, t);
+  work(0);
   for (std::thread& t : pool) t.join();
+}
+
+/// Calls body(begin, end) for consecutive blocks [begin, end) of [0, n), each
+/// at most `block` long, on up to `threads` threads (the caller's included).
+/// `body` must not throw.
+template <class Body>
+void parallelBlocks(size_t n, size_t block, int threads, const Body& body) {
+  parallelBlocksOnWorkers(n, block, threads,
+                          [&](size_t, size_t begin, size_t end) { body(begin, end); });
 }
 
 }  // namespace lsvdag::detail

@@ -124,8 +124,8 @@ void gather(HeightLists& lists, const std::vector<Part>& parts) {
 
 // Height 2: the leaves one bit away (with freedom >= 1 also across 2³
 // blocks, so a block may empty or fill).
-void leafTargets(const Dag& dag, const std::vector<uint64_t>& erc, uint64_t maxRefCount,
-                 int freedom, int threads, HeightLists& lists) {
+void leafTargets(const Dag& dag, const std::vector<uint64_t>& erc,
+                 const std::vector<uint32_t>& reach, int freedom, int threads, HeightLists& lists) {
   const size_t n = dag.leaves.size();
   std::vector<std::pair<uint64_t, uint32_t>> sorted(n);
   for (size_t i = 0; i < n; ++i) sorted[i] = {dag.leaves[i], static_cast<uint32_t>(i)};
@@ -137,7 +137,7 @@ void leafTargets(const Dag& dag, const std::vector<uint64_t>& erc, uint64_t maxR
   parallelBlocks(n, kBlock, threads, [&](size_t begin, size_t end) {
     Part& part = parts[begin / kBlock];
     for (uint32_t x = static_cast<uint32_t>(begin); x < end; ++x) {
-      if (erc[x] > maxRefCount) continue;
+      if (reach[x] == 0) continue;
       const uint64_t w = dag.leaves[x];
       const uint8_t blocks = blockMask(w);
       NearestList list;
@@ -217,50 +217,147 @@ inline uint64_t height3Distance(const Dag& dag, uint32_t a, uint32_t b) {
   return d;
 }
 using Height3Fn = uint64_t (*)(const Dag&, uint32_t, uint32_t);
-using RowsFn = uint64_t (*)(const uint64_t*, const uint64_t*);
-// The same from the two nodes' eight leaf words side by side, topology
-// known equal.
-uint64_t rowsDistancePortable(const uint64_t* a, const uint64_t* b) {
-  uint64_t d = 0;
-  for (int o = 0; o < 8; ++o) d += static_cast<uint64_t>(popcount64(a[o] ^ b[o]));
-  return d;
-}
 uint64_t height3DistancePortable(const Dag& dag, uint32_t a, uint32_t b) {
   return height3Distance<popcount64>(dag, a, b);
 }
-#if defined(__x86_64__) && !defined(__POPCNT__)
-__attribute__((target("popcnt"))) inline int hardwarePopcount(uint64_t v) {
-  return __builtin_popcountll(v);
-}
-__attribute__((target("popcnt"))) uint64_t height3DistancePopcnt(const Dag& dag, uint32_t a,
-                                                                 uint32_t b) {
-  const InteriorLevel& l = dag.level(3);
-  if (l.masks[a] != l.masks[b]) return kDiffers;
-  const uint32_t fa = l.firstChild[a], fb = l.firstChild[b];
-  const uint32_t k = l.firstChild[a + 1] - fa;
+// The distance of two height-4 nodes (freedom at most 1), as distance():
+// kDiffers when their structure differs above the 2³ blocks (or at them,
+// with freedom 0), some value above `limit` once that is passed.
+template <int (*Popcount)(uint64_t)>
+inline uint64_t height4Distance(const Dag& dag, uint32_t a, uint32_t b, uint64_t limit,
+                                int freedom) {
+  const InteriorLevel& l4 = dag.level(4);
+  const InteriorLevel& l3 = dag.level(3);
+  if (l4.masks[a] != l4.masks[b]) return kDiffers;
+  const uint32_t fa = l4.firstChild[a], fb = l4.firstChild[b];
+  const uint32_t k = l4.firstChild[a + 1] - fa;
   uint64_t d = 0;
   for (uint32_t i = 0; i < k; ++i) {
-    const uint64_t wa = dag.leaves[l.children[fa + i]], wb = dag.leaves[l.children[fb + i]];
-    if (blockMask(wa) != blockMask(wb)) return kDiffers;
-    d += static_cast<uint64_t>(hardwarePopcount(wa ^ wb));
+    const uint32_t ca = l4.children[fa + i], cb = l4.children[fb + i];
+    if (ca == cb) continue;
+    if (l3.masks[ca] != l3.masks[cb]) return kDiffers;
+    const uint32_t ga = l3.firstChild[ca], gb = l3.firstChild[cb];
+    const uint32_t leaves = l3.firstChild[ca + 1] - ga;
+    for (uint32_t j = 0; j < leaves; ++j) {
+      const uint64_t wa = dag.leaves[l3.children[ga + j]], wb = dag.leaves[l3.children[gb + j]];
+      if (freedom < 1 && blockMask(wa) != blockMask(wb)) return kDiffers;
+      d += static_cast<uint64_t>(Popcount(wa ^ wb));
+    }
+    if (d > limit) return d;
   }
   return d;
 }
-__attribute__((target("popcnt"))) uint64_t rowsDistancePopcnt(const uint64_t* a,
-                                                              const uint64_t* b) {
-  uint64_t d = 0;
-  for (int o = 0; o < 8; ++o) d += static_cast<uint64_t>(hardwarePopcount(a[o] ^ b[o]));
-  return d;
+using Height4Fn = uint64_t (*)(const Dag&, uint32_t, uint32_t, uint64_t, int);
+uint64_t height4DistancePortable(const Dag& dag, uint32_t a, uint32_t b, uint64_t limit,
+                                 int freedom) {
+  return height4Distance<popcount64>(dag, a, b, limit, freedom);
+}
+
+#if defined(__x86_64__) && !defined(__POPCNT__)
+// With everything inlined (flatten) into a function built for the popcount
+// instruction, the builtin becomes that instruction.
+inline int builtinPopcount(uint64_t v) { return __builtin_popcountll(v); }
+__attribute__((target("popcnt"), flatten)) uint64_t height3DistancePopcnt(const Dag& dag,
+                                                                          uint32_t a, uint32_t b) {
+  return height3Distance<builtinPopcount>(dag, a, b);
+}
+__attribute__((target("popcnt"), flatten)) uint64_t height4DistancePopcnt(const Dag& dag,
+                                                                          uint32_t a, uint32_t b,
+                                                                          uint64_t limit,
+                                                                          int freedom) {
+  return height4Distance<builtinPopcount>(dag, a, b, limit, freedom);
 }
 Height3Fn height3Fn() {
   return __builtin_cpu_supports("popcnt") ? height3DistancePopcnt : height3DistancePortable;
 }
-RowsFn rowsFn() {
-  return __builtin_cpu_supports("popcnt") ? rowsDistancePopcnt : rowsDistancePortable;
+Height4Fn height4Fn() {
+  return __builtin_cpu_supports("popcnt") ? height4DistancePopcnt : height4DistancePortable;
 }
 #else
 Height3Fn height3Fn() { return height3DistancePortable; }
-RowsFn rowsFn() { return rowsDistancePortable; }
+Height4Fn height4Fn() { return height4DistancePortable; }
+#endif
+
+// What a member's scan reads: nodes in search order, their distances to
+// the two pivots, their run (group and class) and how far each may look.
+struct ScanContext {
+  const std::vector<uint32_t>& order;
+  const std::vector<uint64_t>& d1;
+  const std::vector<uint64_t>& d2;
+  const std::vector<uint32_t>& runBegin;
+  const std::vector<uint32_t>& runEnd;
+  const std::vector<uint64_t>& erc;
+  const std::vector<uint32_t>& reach;
+};
+
+// The nearest targets of the member at position i: outward from i in its
+// run while the difference of distances to the first pivot is within the
+// distance still of interest; `dist(j, limit)` is the distance to the node
+// at position j (kDiffers, or any value above limit, when too far).
+template <class Dist>
+inline void scanRow(const ScanContext& c, size_t i, NearestList& list, uint64_t& comparisons,
+                    const Dist& dist) {
+  const uint32_t x = c.order[i];
+  const uint64_t dx1 = c.d1[x], dx2 = c.d2[x];
+  auto consider = [&](size_t j) {
+    const uint32_t y = c.order[j];
+    const uint64_t limit = list.limit(c.reach[x]);
+    const uint64_t b2 = dx2 > c.d2[y] ? dx2 - c.d2[y] : c.d2[y] - dx2;
+    if (b2 > limit) return;
+    ++comparisons;
+    const uint64_t d = dist(j, limit);
+    if (d != kDiffers && d <= limit) list.offer(y, d, c.erc[y]);
+  };
+  size_t down = i, up = i + 1;
+  const size_t begin = c.runBegin[i], end = c.runEnd[i];
+  for (;;) {
+    const uint64_t limit = list.limit(c.reach[x]);
+    const bool canDown = down > begin && dx1 - c.d1[c.order[down - 1]] <= limit;
+    const bool canUp = up < end && c.d1[c.order[up]] - dx1 <= limit;
+    if (!canDown && !canUp) break;
+    if (canDown && (!canUp || dx1 - c.d1[c.order[down - 1]] <= c.d1[c.order[up]] - dx1)) {
+      consider(--down);
+    } else {
+      consider(up++);
+    }
+  }
+}
+
+// Height 3's rows [begin, end) against the leaf words of positions from
+// `span` on, eight popcounts a comparison.
+template <int (*Popcount)(uint64_t)>
+inline void height3Block(const ScanContext& c, const uint64_t* words, size_t span, size_t begin,
+                         size_t end, Part& part) {
+  for (size_t i = begin; i < end; ++i) {
+    if (c.reach[c.order[i]] == 0 || c.runEnd[i] - c.runBegin[i] < 2) continue;
+    NearestList list;
+    const uint64_t* a = words + (i - span) * 8;
+    scanRow(c, i, list, part.comparisons, [&](size_t j, uint64_t) {
+      const uint64_t* b = words + (j - span) * 8;
+      uint64_t d = 0;
+      for (int o = 0; o < 8; ++o) d += static_cast<uint64_t>(Popcount(a[o] ^ b[o]));
+      return d;
+    });
+    part.keep(c.order[i], list);
+  }
+}
+using Height3Block = void (*)(const ScanContext&, const uint64_t*, size_t, size_t, size_t, Part&);
+void height3BlockPortable(const ScanContext& c, const uint64_t* words, size_t span, size_t begin,
+                          size_t end, Part& part) {
+  height3Block<popcount64>(c, words, span, begin, end, part);
+}
+#if defined(__x86_64__) && !defined(__POPCNT__)
+__attribute__((target("popcnt"), flatten)) void height3BlockPopcnt(const ScanContext& c,
+                                                                   const uint64_t* words,
+                                                                   size_t span, size_t begin,
+                                                                   size_t end, Part& part) {
+  height3Block<builtinPopcount>(c, words, span, begin, end, part);
+}
+Height3Block height3BlockFn() {
+  return __builtin_cpu_supports("popcnt") ? height3BlockPopcnt : height3BlockPortable;
+}
+#else
+Height3Block height3BlockFn() { return height3BlockPortable; }
 #endif
 
 // Heights >= 3. Only nodes of one group (equal `hash`, then checked equal
@@ -272,8 +369,8 @@ RowsFn rowsFn() { return rowsDistancePortable; }
 // full comparison. Which targets are found does not depend on the scan order
 // (NearestList keeps the best by distance, ERC, id).
 void interiorTargets(const Dag& dag, int h, const std::vector<uint32_t>& hash,
-                     const std::vector<uint64_t>& erc, uint64_t maxRefCount, uint64_t m,
-                     int freedom, int threads, HeightLists& lists) {
+                     const std::vector<uint64_t>& erc, const std::vector<uint32_t>& reach,
+                     uint64_t m, int freedom, int threads, HeightLists& lists) {
   const uint32_t n = dag.nodeCount(h);
   std::vector<uint32_t> order(n);
   // Groups of equal hash, each node's class inside its group (a hash
@@ -293,8 +390,11 @@ void interiorTargets(const Dag& dag, int h, const std::vector<uint32_t>& hash,
     begins.push_back(n);
     const size_t groups = begins.size() - 1;
     const Height3Fn fast3 = height3Fn();
+    const Height4Fn fast4 = height4Fn();
     auto full = [&](uint32_t a, uint32_t b) {
-      return h == 3 ? fast3(dag, a, b) : distance(dag, h, a, b, UINT64_MAX - 1, freedom);
+      return h == 3   ? fast3(dag, a, b)
+             : h == 4 ? fast4(dag, a, b, UINT64_MAX - 1, freedom)
+                      : distance(dag, h, a, b, UINT64_MAX - 1, freedom);
     };
     // Each group's first pivot is its lowest id, the second the node
     // farthest from it (the lowest id among the farthest). Nodes of another
@@ -364,7 +464,8 @@ void interiorTargets(const Dag& dag, int h, const std::vector<uint32_t>& hash,
         pending.swap(rest);
       }
     }
-    distancesTo(pivot2, d2, 0, n, false);
+    // At height 3 a comparison costs less than the second pivot would save.
+    if (h > 3) distancesTo(pivot2, d2, 0, n, false);
   }
   // Nodes by (group, class, distance to the first pivot, id).
   std::sort(order.begin(), order.end(), [&](uint32_t a, uint32_t b) {
@@ -382,20 +483,24 @@ void interiorTargets(const Dag& dag, int h, const std::vector<uint32_t>& hash,
   for (uint32_t i = n; i-- > 0;)
     runEnd[i] = (i + 1 < n && sameRun(order[i + 1], order[i])) ? runEnd[i + 1] : i + 1;
 
-  const RowsFn rowDistance = rowsFn();
+  const ScanContext context{order, d1, d2, runBegin, runEnd, erc, reach};
+  const Height3Block block3 = height3BlockFn();
+  const Height4Fn at4 = height4Fn();
   const InteriorLevel& l = dag.level(h);
   constexpr size_t kBlock = 256;
   std::vector<Part> parts((n + kBlock - 1) / kBlock);
-  parallelBlocks(n, kBlock, threads, [&](size_t begin, size_t end) {
+  // Each worker's leaf words, kept from block to block.
+  std::vector<std::vector<uint64_t>> scratch(static_cast<size_t>(std::max(threads, 1)));
+  parallelBlocksOnWorkers(n, kBlock, threads, [&](size_t worker, size_t begin, size_t end) {
     Part& part = parts[begin / kBlock];
     bool any = false;
     for (size_t i = begin; i < end && !any; ++i)
-      any = runEnd[i] - runBegin[i] > 1 && erc[order[i]] <= maxRefCount;
+      any = runEnd[i] - runBegin[i] > 1 && reach[order[i]] > 0;
     if (!any) return;
     // Height 3: the leaf words of the rows the scans can reach (within m of
     // the block's first and last distance to the pivot) side by side, zero
     // where a child is absent, so that a comparison is eight popcounts.
-    std::vector<uint64_t> words;
+    std::vector<uint64_t>& words = scratch[worker];
     size_t span = 0;
     if (h == 3) {
       auto before = [&](uint32_t pos, uint64_t v) { return d1[order[pos]] < v; };
@@ -436,32 +541,18 @@ void interiorTargets(const Dag& dag, int h, const std::vector<uint32_t>& hash,
         }
       }
     }
+    if (h == 3) {
+      block3(context, words.data(), span, begin, end, part);
+      return;
+    }
     for (size_t i = begin; i < end; ++i) {
       const uint32_t x = order[i];
-      if (erc[x] > maxRefCount || runEnd[i] - runBegin[i] < 2) continue;
+      if (reach[x] == 0 || runEnd[i] - runBegin[i] < 2) continue;
       NearestList list;
-      auto consider = [&](size_t j) {
-        const uint32_t y = order[j];
-        const uint64_t limit = list.limit(m);
-        const uint64_t b2 = d2[x] > d2[y] ? d2[x] - d2[y] : d2[y] - d2[x];
-        if (b2 > limit) return;
-        ++part.comparisons;
-        const uint64_t d = h == 3 ? rowDistance(&words[(i - span) * 8], &words[(j - span) * 8])
-                                  : distance(dag, h, x, y, limit, freedom);
-        if (d != kDiffers && d <= limit) list.offer(y, d, erc[y]);
-      };
-      size_t down = i, up = i + 1;
-      for (;;) {
-        const uint64_t limit = list.limit(m);
-        const bool canDown = down > runBegin[i] && d1[x] - d1[order[down - 1]] <= limit;
-        const bool canUp = up < runEnd[i] && d1[order[up]] - d1[x] <= limit;
-        if (!canDown && !canUp) break;
-        if (canDown && (!canUp || d1[x] - d1[order[down - 1]] <= d1[order[up]] - d1[x])) {
-          consider(--down);
-        } else {
-          consider(up++);
-        }
-      }
+      scanRow(context, i, list, part.comparisons, [&](size_t j, uint64_t limit) {
+        return h == 4 ? at4(dag, x, order[j], limit, freedom)
+                      : distance(dag, h, x, order[j], limit, freedom);
+      });
       part.keep(x, list);
     }
   });
@@ -552,57 +643,101 @@ struct RateDistortion::Impl {
   int freedomAt(int h) const { return h <= 3 ? 0 : h == 4 ? std::min(freedom, 1) : freedom; }
 
   void computeHashes() {
-    // Three hash chains bottom up: exact topology; blind to 2³ blocks; blind
-    // to leaves too. Each height groups by the one its freedom allows.
+    // Up to three hash chains bottom up: exact topology; blind to 2³ blocks;
+    // blind to leaves too. Each height groups by the one its freedom allows,
+    // and a chain is followed only as high as some height uses it.
     hashes.assign(static_cast<size_t>(dag.levels) + 1, {});
-    std::vector<uint64_t> exact, blind1, blind2, up0, up1, up2;
+    const int top = dag.levels - 1;
+    const int exactTop = freedom == 0 ? top : 3, blind1Top = freedom == 1 ? top : 4;
+    std::vector<uint64_t> exact, blind1, blind2, up;
     exact = topologyHashesAt(dag, kLeafHeight, {});
-    blind1.assign(dag.leaves.size(), 0x9e3779b97f4a7c15ULL);
-    blind2 = blind1;
-    for (int h = 3; h < dag.levels; ++h) {
-      up0 = topologyHashesAt(dag, h, exact);
-      up1 = topologyHashesAt(dag, h, blind1);
-      if (h == 3) {
-        up2.assign(dag.nodeCount(3), 0x51ed270b27d4eb4fULL);
-      } else {
-        up2 = topologyHashesAt(dag, h, blind2);
-      }
+    if (freedom >= 1) blind1.assign(dag.leaves.size(), 0x9e3779b97f4a7c15ULL);
+    for (int h = 3; h <= top; ++h) {
       const int f = freedomAt(h);
-      const std::vector<uint64_t>& use = f == 0 ? up0 : f == 1 ? up1 : up2;
+      if (h <= exactTop) {
+        up = topologyHashesAt(dag, h, exact);
+        exact.swap(up);
+      }
+      if (freedom >= 1 && h <= blind1Top) {
+        up = topologyHashesAt(dag, h, blind1);
+        blind1.swap(up);
+      }
+      if (freedom == 2 && h >= 3) {
+        if (h == 3) {
+          blind2.assign(dag.nodeCount(3), 0x51ed270b27d4eb4fULL);
+        } else {
+          up = topologyHashesAt(dag, h, blind2);
+          blind2.swap(up);
+        }
+      }
+      const std::vector<uint64_t>& use = f == 0 ? exact : f == 1 ? blind1 : blind2;
       std::vector<uint32_t>& out = hashes[static_cast<size_t>(h)];
       out.resize(use.size());
       for (size_t i = 0; i < use.size(); ++i) out[i] = static_cast<uint32_t>(use[i] >> 32);
-      exact.swap(up0);
-      blind1.swap(up1);
-      blind2.swap(up2);
     }
   }
 
-  HeightLists computeLists(int h) {
+  // Height h's members and their targets. With `floor` > 0 only the targets
+  // of gain >= floor are of use, so a member searches only as far as that
+  // allows (and not at all when even distance 1 falls short): the same
+  // selections at gains >= floor, for less work.
+  HeightLists computeLists(int h, double floor) {
     const auto t0 = Clock::now();
     HeightLists hl;
     const std::vector<uint64_t>& e = erc[static_cast<size_t>(h)];
-    if (h == kLeafHeight) {
-      leafTargets(dag, e, maxRefCount, freedom, threads, hl);
-    } else {
-      interiorTargets(dag, h, hashes[static_cast<size_t>(h)], e, maxRefCount,
-                      similarityThreshold(h, diffFactor), freedomAt(h), threads, hl);
-    }
+    const uint64_t m = std::min<uint64_t>(similarityThreshold(h, diffFactor), UINT32_MAX);
     // Savings before any merge: no target lies below this height yet when
-    // a selection reaches it, so they hold for every selection.
-    hl.saving.resize(hl.members.size());
-    parallelBlocks(hl.members.size(), 1024, threads, [&](size_t begin, size_t end) {
+    // a selection reaches it, so they hold for every selection. Below height
+    // 5 nearly every node is a member and a saving costs a few lookups, so
+    // they come first and bound the search; higher up, walking a subtree
+    // costs more than searching, and only members with targets need one.
+    const uint32_t n = dag.nodeCount(h);
+    const bool first = floor > 0 && h <= 4;
+    std::vector<uint64_t> saving(first ? n : 0, 0);
+    std::vector<uint32_t> reach(n, 0);
+    parallelBlocks(n, 1024, threads, [&](size_t begin, size_t end) {
       Walk w;
-      for (size_t i = begin; i < end; ++i)
-        hl.saving[i] = exclusiveBytes(dag, erc, h, hl.members[i], w, nullptr);
+      for (size_t x = begin; x < end; ++x) {
+        if (e[x] > maxRefCount) continue;
+        reach[x] = static_cast<uint32_t>(m);
+        if (!first) continue;
+        saving[x] = exclusiveBytes(dag, erc, h, static_cast<uint32_t>(x), w, nullptr);
+        // Only d <= saving / (ERC · floor) can be taken; one more for rounding.
+        const double most = static_cast<double>(saving[x]) / (static_cast<double>(e[x]) * floor);
+        if (most < 1 - 1e-9) {
+          reach[x] = 0;
+        } else if (most < static_cast<double>(m)) {
+          reach[x] = static_cast<uint32_t>(std::min<uint64_t>(static_cast<uint64_t>(most) + 1, m));
+        }
+      }
     });
+    if (h == kLeafHeight) {
+      leafTargets(dag, e, reach, freedom, threads, hl);
+    } else {
+      interiorTargets(dag, h, hashes[static_cast<size_t>(h)], e, reach, m, freedomAt(h), threads,
+                      hl);
+    }
+    hl.saving.resize(hl.members.size());
+    if (first) {
+      for (size_t i = 0; i < hl.members.size(); ++i) hl.saving[i] = saving[hl.members[i]];
+    } else {
+      parallelBlocks(hl.members.size(), 256, threads, [&](size_t begin, size_t end) {
+        Walk w;
+        for (size_t i = begin; i < end; ++i)
+          hl.saving[i] = exclusiveBytes(dag, erc, h, hl.members[i], w, nullptr);
+      });
+    }
     std::vector<double> gain(hl.members.size());
     for (size_t i = 0; i < hl.members.size(); ++i)
       gain[i] = static_cast<double>(hl.saving[i]) /
-                static_cast<double>(e[hl.members[i]] * hl.near[hl.first[i]].distance);
+                (static_cast<double>(e[hl.members[i]]) * hl.near[hl.first[i]].distance);
     for (double g : gain) maxGain = std::max(maxGain, g);
-    hl.order.resize(hl.members.size());
-    for (uint32_t i = 0; i < hl.order.size(); ++i) hl.order[i] = i;
+    // A member below `floor` with its nearest target is never taken (its
+    // other targets give less): left out of the order.
+    hl.order.clear();
+    for (uint32_t i = 0; i < hl.members.size(); ++i) {
+      if (gain[i] >= floor) hl.order.push_back(i);
+    }
     std::sort(hl.order.begin(), hl.order.end(), [&](uint32_t a, uint32_t b) {
       return gain[a] != gain[b] ? gain[a] > gain[b] : hl.members[a] < hl.members[b];
     });
@@ -627,7 +762,7 @@ Status RateDistortion::prepare() {
     const int top = s.dag.levels - 1;
     s.lists.resize(static_cast<size_t>(s.dag.levels));
     for (int h = top; h >= kLeafHeight; --h) {
-      s.lists[static_cast<size_t>(h)] = s.computeLists(h);
+      s.lists[static_cast<size_t>(h)] = s.computeLists(h, 0);
       if (!s.progress(static_cast<uint64_t>(top - h + 1), static_cast<uint64_t>(top - 1)))
         return cancelled("the lossy pass was cancelled");
     }
@@ -653,6 +788,7 @@ Result<RateDistortionSelection> RateDistortion::select(double gain, double tieGa
   for (int h = kLeafHeight; h <= dag.levels; ++h)
     s.flags[static_cast<size_t>(h)].assign(dag.nodeCount(h), 0);
   Walk walk;
+  std::vector<std::pair<int, uint32_t>> stack;
   struct Queued {
     double gain;
     uint32_t node;
@@ -665,7 +801,7 @@ Result<RateDistortionSelection> RateDistortion::select(double gain, double tieGa
   };
   for (int h = top; h >= kLeafHeight; --h) {
     HeightLists computed;
-    if (!s.keepLists) computed = s.computeLists(h);
+    if (!s.keepLists) computed = s.computeLists(h, tieGain);
     const HeightLists& hl = s.keepLists ? s.lists[static_cast<size_t>(h)] : computed;
     LossyHeightStats& hr = sel.heights[static_cast<size_t>(h - kLeafHeight)];
     hr.height = h;
@@ -679,7 +815,7 @@ Result<RateDistortionSelection> RateDistortion::select(double gain, double tieGa
     std::vector<uint8_t>& f = s.flags[static_cast<size_t>(h)];
     auto gainOf = [&](uint32_t i, uint32_t k) {
       return static_cast<double>(hl.saving[i]) /
-             static_cast<double>(e[hl.members[i]] * hl.near[hl.first[i] + k].distance);
+             (static_cast<double>(e[hl.members[i]]) * hl.near[hl.first[i] + k].distance);
     };
     // Members in the order of their gain with their nearest target; one that
     // finds that target taken goes back into the queue with its next one.
@@ -713,7 +849,8 @@ Result<RateDistortionSelection> RateDistortion::select(double gain, double tieGa
         continue;
       }
       const Near& t = hl.near[hl.first[q.index] + k];
-      const uint64_t cost = e[x] * t.distance;
+      // ERC · d, saturating (ERC < 2^55 and d < 2^32, but their product need not fit).
+      const uint64_t cost = e[x] > UINT64_MAX / t.distance ? UINT64_MAX : e[x] * t.distance;
       const bool tie = q.gain < gain;
       if (cost > cap - sel.voxelsBound || (tie && cost > tieBudget - tieUsed)) continue;
       if (tie) tieUsed += cost;
@@ -723,7 +860,7 @@ Result<RateDistortionSelection> RateDistortion::select(double gain, double tieGa
       // Nothing at or below the target may change.
       if (!(f[t.node] & kDownClosed)) {
         f[t.node] |= kDownClosed;
-        std::vector<std::pair<int, uint32_t>> stack{{h, t.node}};
+        stack.assign(1, {h, t.node});
         while (!stack.empty()) {
           const auto [k2, id] = stack.back();
           stack.pop_back();
@@ -747,7 +884,7 @@ Result<RateDistortionSelection> RateDistortion::select(double gain, double tieGa
       ++hr.replaced;
       hr.voxelsChanged += cost;
       ++sel.merges;
-      sel.voxelsBound += cost;
+      sel.voxelsBound = cost > UINT64_MAX - sel.voxelsBound ? UINT64_MAX : sel.voxelsBound + cost;
       sel.bytesSaved += hl.saving[q.index];
     }
     hr.clusteringSeconds = secondsSince(t0);
