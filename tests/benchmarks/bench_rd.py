@@ -15,6 +15,10 @@ Sections (each prints a Markdown table; --sections picks some):
   models  Every model built from its mesh at the given levels: the paper method's
           defaults against the rate-distortion method at that exact error, and
           the rate-distortion defaults (--min-gain 2.5) alone.
+  time    Bunny and dragon from their meshes at L = 12 with --lossy, both methods
+          interleaved (--repeat runs each): the pass against the lossless build
+          of the same run, and the seconds per height and per step of the
+          median run.
   bytes   Every model at L = 12: three --max-bytes budgets in svdag and in
           compact (95, 85 and 75 % of the lossless size, as far as the
           merges reach), the bytes reached and the error; with --bytes-png, the
@@ -302,10 +306,53 @@ def section_bytes(tools, data, work, threads, rows, png):
         print(f"wrote {png}")
 
 
+def section_time(tools, data, work, threads, repeat):
+    print("\n### Time, L = 12 from the mesh: the pass against the lossless build of the same run\n")
+    print("| model | method | runs | build s (median) | lossy s (median) | lossy / build (median) | "
+          "peak RSS MB (max) |")
+    print("|---|---|---|---|---|---|---|", flush=True)
+    medians = {}
+    for model in ("bunny.obj", "dragon.ply"):
+        m = model_name(model)
+        runs = {"rd": [], "paper": []}
+        for _ in range(repeat):
+            for method in ("rd", "paper"):
+                out = os.path.join(work, "out.lsvdag")
+                _, rss, s = run_convert(tools["convert"], [os.path.join(data, model), out, "--levels", 12,
+                                                           "--lossy", "--method", method, "-j", threads],
+                                        work)
+                runs[method].append((s["seconds"]["lossy"] / s["seconds"]["build"], s, rss))
+        for method in ("rd", "paper"):
+            rs = sorted(runs[method], key=lambda r: r[0])
+            ratio, s, _ = rs[len(rs) // 2]
+            medians[(m, method)] = s
+            builds = sorted(r[1]["seconds"]["build"] for r in rs)
+            lossy = sorted(r[1]["seconds"]["lossy"] for r in rs)
+            print(f"| {m} | {method} | {len(rs)} | {builds[len(rs) // 2]:.2f} | {lossy[len(rs) // 2]:.2f} | "
+                  f"{ratio:.2f} | {max(r[2] for r in rs) / 1024:.0f} |", flush=True)
+    print("\nPer height, the median run (similarity: the paper's comparisons and one-bit flips, "
+          "or the target search; clustering: the paper's islands and Markov clustering, or the "
+          "selection):\n")
+    print("| model | height | paper: similarity s | clustering s | rd: search s | selection s |")
+    print("|---|---|---|---|---|---|")
+    for m in ("bunny", "dragon"):
+        p, r = medians[(m, "paper")], medians[(m, "rd")]
+        for hp, hr in zip(p["lossy"]["heights"], r["lossy"]["heights"]):
+            if hp["similarity_seconds"] + hp["clustering_seconds"] + hr["similarity_seconds"] + \
+                    hr["clustering_seconds"] < 0.005:
+                continue
+            print(f"| {m} | {hp['height']} | {hp['similarity_seconds']:.3f} | {hp['clustering_seconds']:.3f} "
+                  f"| {hr['similarity_seconds']:.3f} | {hr['clustering_seconds']:.3f} |")
+        for key, name in (("rewiring_seconds", "rewiring, re-merge, canonical order"),
+                          ("measure_seconds", "exact error walk")):
+            print(f"| {m} | {name} | {p['lossy'][key]:.3f} | | {r['lossy'][key]:.3f} | |")
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("--sections", nargs="+", default=["tool", "sweep", "models", "bytes"],
-                    choices=["tool", "sweep", "models", "bytes"])
+    ap.add_argument("--sections", nargs="+", default=["tool", "sweep", "models", "bytes", "time"],
+                    choices=["tool", "sweep", "models", "bytes", "time"])
+    ap.add_argument("--repeat", type=int, default=3, help="runs per method in the time section")
     ap.add_argument("--levels", nargs="+", type=int, default=[12, 13])
     ap.add_argument("--threads", type=int, default=os.cpu_count() or 1)
     ap.add_argument("--convert", default=DEFAULT_CONVERT)
@@ -344,6 +391,8 @@ def main():
                           repo_path(a.tsv_out) if a.tsv_out else "")
         if "models" in a.sections:
             section_models(tools, data, work, a.threads, a.levels, rows)
+        if "time" in a.sections:
+            section_time(tools, data, work, a.threads, a.repeat)
         if "bytes" in a.sections:
             section_bytes(tools, data, work, a.threads, rows,
                           repo_path(a.bytes_png) if a.bytes_png else "")

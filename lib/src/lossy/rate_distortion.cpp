@@ -27,6 +27,7 @@
 #include <queue>
 
 #include "core/bits.h"
+#include "core/id_hash_set.h"
 #include "core/parallel.h"
 #include "lossy/topology_hash.h"
 
@@ -127,11 +128,10 @@ void gather(HeightLists& lists, const std::vector<Part>& parts) {
 void leafTargets(const Dag& dag, const std::vector<uint64_t>& erc,
                  const std::vector<uint32_t>& reach, int freedom, int threads, HeightLists& lists) {
   const size_t n = dag.leaves.size();
-  std::vector<std::pair<uint64_t, uint32_t>> sorted(n);
-  for (size_t i = 0; i < n; ++i) sorted[i] = {dag.leaves[i], static_cast<uint32_t>(i)};
-  std::sort(sorted.begin(), sorted.end());
-  std::vector<uint64_t> words(n);
-  for (size_t i = 0; i < n; ++i) words[i] = sorted[i].first;
+  // Every leaf word once (the Dag is reduced), looked up by hash.
+  IdHashSet index(n);
+  for (uint32_t i = 0; i < n; ++i)
+    index.findOrInsert(mix64(dag.leaves[i]), i, [](uint32_t) { return false; });
   constexpr size_t kBlock = 4096;
   std::vector<Part> parts((n + kBlock - 1) / kBlock);
   parallelBlocks(n, kBlock, threads, [&](size_t begin, size_t end) {
@@ -143,11 +143,9 @@ void leafTargets(const Dag& dag, const std::vector<uint64_t>& erc,
       NearestList list;
       for (int b = 0; b < 64; ++b) {
         const uint64_t f = w ^ (uint64_t{1} << b);
-        if (f == 0) continue;
-        const auto it = std::lower_bound(words.begin(), words.end(), f);
-        if (it == words.end() || *it != f) continue;
-        if (freedom < 1 && blockMask(f) != blocks) continue;
-        const uint32_t y = sorted[static_cast<size_t>(it - words.begin())].second;
+        if (f == 0 || (freedom < 1 && blockMask(f) != blocks)) continue;
+        const uint32_t y = index.find(mix64(f), [&](uint32_t id) { return dag.leaves[id] == f; });
+        if (y == IdHashSet::kEmpty) continue;
         list.offer(y, 1, erc[y]);
       }
       part.comparisons += 64;
@@ -485,6 +483,7 @@ void interiorTargets(const Dag& dag, int h, const std::vector<uint32_t>& hash,
 
   const ScanContext context{order, d1, d2, runBegin, runEnd, erc, reach};
   const Height3Block block3 = height3BlockFn();
+  const Height3Fn at3 = height3Fn();
   const Height4Fn at4 = height4Fn();
   const InteriorLevel& l = dag.level(h);
   constexpr size_t kBlock = 256;
@@ -502,6 +501,7 @@ void interiorTargets(const Dag& dag, int h, const std::vector<uint32_t>& hash,
     // where a child is absent, so that a comparison is eight popcounts.
     std::vector<uint64_t>& words = scratch[worker];
     size_t span = 0;
+    bool packed = false;
     if (h == 3) {
       auto before = [&](uint32_t pos, uint64_t v) { return d1[order[pos]] < v; };
       const uint64_t firstD = d1[order[begin]], lastD = d1[order[end - 1]];
@@ -531,8 +531,11 @@ void interiorTargets(const Dag& dag, int h, const std::vector<uint32_t>& hash,
         hi = a;
       }
       span = lo;
-      words.assign((hi - lo) * 8, 0);
-      for (size_t i = lo; i < hi; ++i) {
+      // A block inside a large run of close pivot distances would gather most
+      // of the run for a few comparisons a row: it reads the leaves in place.
+      packed = hi - lo <= 16 * (end - begin);
+      if (packed) words.assign((hi - lo) * 8, 0);
+      for (size_t i = lo; packed && i < hi; ++i) {
         const uint32_t node = order[i];
         uint64_t* w = &words[(i - lo) * 8];
         uint32_t c = l.firstChild[node];
@@ -541,7 +544,7 @@ void interiorTargets(const Dag& dag, int h, const std::vector<uint32_t>& hash,
         }
       }
     }
-    if (h == 3) {
+    if (h == 3 && packed) {
       block3(context, words.data(), span, begin, end, part);
       return;
     }
@@ -550,8 +553,9 @@ void interiorTargets(const Dag& dag, int h, const std::vector<uint32_t>& hash,
       if (reach[x] == 0 || runEnd[i] - runBegin[i] < 2) continue;
       NearestList list;
       scanRow(context, i, list, part.comparisons, [&](size_t j, uint64_t limit) {
-        return h == 4 ? at4(dag, x, order[j], limit, freedom)
-                      : distance(dag, h, x, order[j], limit, freedom);
+        return h == 3   ? at3(dag, x, order[j])
+               : h == 4 ? at4(dag, x, order[j], limit, freedom)
+                        : distance(dag, h, x, order[j], limit, freedom);
       });
       part.keep(x, list);
     }
