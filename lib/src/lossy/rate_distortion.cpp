@@ -503,33 +503,21 @@ void interiorTargets(const Dag& dag, int h, const std::vector<uint32_t>& hash,
     size_t span = 0;
     bool packed = false;
     if (h == 3) {
-      auto before = [&](uint32_t pos, uint64_t v) { return d1[order[pos]] < v; };
+      // The first position in [a, b) whose distance to the pivot is >= v (b if none).
+      auto firstAtLeast = [&](size_t a, size_t b, uint64_t v) {
+        while (a < b) {
+          const size_t mid = (a + b) / 2;
+          if (d1[order[mid]] < v) {
+            a = mid + 1;
+          } else {
+            b = mid;
+          }
+        }
+        return a;
+      };
       const uint64_t firstD = d1[order[begin]], lastD = d1[order[end - 1]];
-      size_t lo = runBegin[begin], hi = runEnd[end - 1];
-      {
-        size_t a = lo, b = begin;  // first position in [a, b] with d1 >= firstD - m
-        const uint64_t v = firstD > m ? firstD - m : 0;
-        while (a < b) {
-          const size_t mid = (a + b) / 2;
-          if (before(static_cast<uint32_t>(mid), v))
-            a = mid + 1;
-          else
-            b = mid;
-        }
-        lo = a;
-      }
-      {
-        size_t a = end - 1, b = hi;  // first position in [a, b) with d1 > lastD + m
-        const uint64_t v = lastD + m + 1;
-        while (a < b) {
-          const size_t mid = (a + b) / 2;
-          if (before(static_cast<uint32_t>(mid), v))
-            a = mid + 1;
-          else
-            b = mid;
-        }
-        hi = a;
-      }
+      const size_t lo = firstAtLeast(runBegin[begin], begin, firstD > m ? firstD - m : 0);
+      const size_t hi = firstAtLeast(end - 1, runEnd[end - 1], lastD + m + 1);
       span = lo;
       // A block inside a large run of close pivot distances would gather most
       // of the run for a few comparisons a row: it reads the leaves in place.
