@@ -4,7 +4,7 @@ r"""Scaling benchmark: wall time and peak RSS of mesh conversion against the lev
 For one mesh and each level L and mode, in a work folder, runs under
 /usr/bin/time -v (wall time and peak RSS of the whole process):
   lossless: lsvdag-convert MESH out.lsvdag --levels L --memory-limit LIMIT -q --stats-json s.json
-  lossy:    the same plus --lossy (the paper's defaults: p=1, r=2, R=1)
+  lossy:    the same plus --lossy --method M (--lossy-method: paper, the default here, or rd)
 (plus --tmpdir DIR and -j N when given). Each output file's size is recorded
 and the file deleted right after its run (to save disk); the stats JSON is kept
 in memory. Prints a Markdown table: voxels and nodes of the output, output file
@@ -295,8 +295,8 @@ def main():
 
     print(f"converter: {convert}\nmodel: {model}\n--memory-limit {a.memory_limit}"
           f"{', --tmpdir ' + a.tmpdir if a.tmpdir else ''}, threads: "
-          f"{a.threads if a.threads is not None else 'converter default'}; lossy with defaults "
-          f"(p=1, r=2, R=1); peak RSS of the whole process; MB = MiB\n")
+          f"{a.threads if a.threads is not None else 'converter default'}; lossy: --method "
+          f"{a.lossy_method} with its defaults; peak RSS of the whole process; MB = MiB\n")
     print(TABLE_HEAD, flush=True)
     rows, full = [], []
     if a.workdir:
