@@ -106,7 +106,8 @@ struct Part {
   }
 };
 
-void gather(HeightLists& lists, const std::vector<Part>& parts) {
+// Appends every part in order, freeing each once copied.
+void gather(HeightLists& lists, std::vector<Part>& parts) {
   size_t members = 0, near = 0;
   for (const Part& part : parts) {
     members += part.members.size();
@@ -116,10 +117,11 @@ void gather(HeightLists& lists, const std::vector<Part>& parts) {
   lists.members.reserve(members);
   lists.first.reserve(members + 1);
   lists.near.reserve(near);
-  for (const Part& part : parts) {
+  for (Part& part : parts) {
     lists.members.insert(lists.members.end(), part.members.begin(), part.members.end());
     lists.near.insert(lists.near.end(), part.near.begin(), part.near.end());
     for (uint8_t c : part.counts) lists.first.push_back(lists.first.back() + c);
+    part = Part{};
   }
 }
 
@@ -548,6 +550,18 @@ void interiorTargets(const Dag& dag, int h, const std::vector<uint32_t>& hash,
       part.keep(x, list);
     }
   });
+  // The search's tables are done with before the lists are put together.
+  for (std::vector<uint32_t>* v : {&order, &cls, &groupOf, &runBegin, &runEnd})
+    std::vector<uint32_t>().swap(*v);
+  std::vector<uint64_t>().swap(d1);
+  std::vector<uint64_t>().swap(d2);
+  std::vector<std::vector<uint64_t>>().swap(scratch);
+  // The search's tables are done with before the lists are put together.
+  for (std::vector<uint32_t>* v : {&order, &cls, &groupOf, &runBegin, &runEnd})
+    std::vector<uint32_t>().swap(*v);
+  std::vector<uint64_t>().swap(d1);
+  std::vector<uint64_t>().swap(d2);
+  std::vector<std::vector<uint64_t>>().swap(scratch);
   gather(lists, parts);
 }
 
