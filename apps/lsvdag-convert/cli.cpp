@@ -158,11 +158,11 @@ int parseCommandLine(int argc, char** argv, Options& o) {
       ->check(CLI::IsMember({"rd", "paper"}));
   app.add_option("--diff-factor", o.diffFactor,
                  "--lossy: difference factor p; subtrees of height h are similar when they differ "
-                 "in at most round(h^2 p) voxels (default 3 for rd, 1 for paper)")
+                 "in at most round(h^2 p) voxels (default 2 for rd, 1 for paper)")
       ->check(CLI::NonNegativeNumber);
   app.add_option("--max-refcount", o.maxRefCount,
                  "--lossy: merge only subtrees that appear at most N times in the scene "
-                 "(default 4 for rd, 1 for paper)")
+                 "(default 16 for rd, 1 for paper)")
       ->check(CLI::PositiveNumber);
   app.add_option("--min-gain", o.lossyOptions.minGain,
                  "--lossy, rd without a budget: take the merges that save at least G bytes (the "

@@ -292,6 +292,12 @@ TEST_F(LossyCli, HelpDescribesTheLossyOptions) {
        {"--lossy", "--method", "--diff-factor", "--inflation", "--max-refcount", "--strict",
         "--max-error", "--max-bytes", "--min-gain", "--loose-topology"})
     EXPECT_TRUE(has(help.out, flag)) << flag;
+  // The defaults it names are the library's.
+  const std::string p =
+      "(default " + std::to_string(static_cast<int>(effectiveDiffFactor({}))) + " for rd";
+  const std::string r = "(default " + std::to_string(effectiveMaxRefCount({})) + " for rd";
+  EXPECT_TRUE(has(help.out, p)) << help.out;
+  EXPECT_TRUE(has(help.out, r)) << help.out;
 }
 
 }  // namespace
