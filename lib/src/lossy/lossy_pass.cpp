@@ -11,8 +11,6 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
-#include <cstdio>
-#include <cstdlib>
 #include <functional>
 #include <numeric>
 #include <string>
@@ -22,6 +20,7 @@
 #include "core/parallel.h"
 #include "dag/reduce.h"
 #include "dag/sizes.h"
+#include "lossy/exclusive_bytes.h"
 #include "lossy/islands.h"
 #include "lossy/leaf_similarity.h"
 #include "lossy/markov_clustering.h"
@@ -101,50 +100,6 @@ Status checkOptions(const LossyOptions& o) {
     return invalidArgument("unknown lossy method");
   }
   return Status::ok();
-}
-
-// One node's bytes in the paper's accounting (its bricks' shared nodes aside).
-uint64_t nodePaperBytes(const Dag& dag, int h, uint32_t id) {
-  if (h == kLeafHeight)
-    return 4 * (1 + static_cast<uint64_t>(detail::popcount8(detail::blockMask(dag.leaves[id]))));
-  const InteriorLevel& l = dag.level(h);
-  return 4 * (1 + l.firstChild[id + 1] - l.firstChild[id]);
-}
-
-// Bytes that become unreachable when every occurrence of `member` is
-// replaced: the member and each descendant all of whose occurrences lie
-// inside the member's occurrences.
-uint64_t exclusiveBytes(const Dag& dag, const std::vector<std::vector<uint64_t>>& erc, int h,
-                        uint32_t member) {
-  const uint64_t base = erc[static_cast<size_t>(h)][member];
-  uint64_t bytes = nodePaperBytes(dag, h, member);
-  std::vector<std::pair<uint32_t, uint64_t>> here{{member, 1}}, below;
-  for (int k = h; k > kLeafHeight && !here.empty(); --k) {
-    const InteriorLevel& l = dag.level(k);
-    below.clear();
-    for (const auto& [node, count] : here) {
-      for (uint32_t c = l.firstChild[node]; c < l.firstChild[node + 1]; ++c)
-        below.emplace_back(l.children[c], count);
-    }
-    std::sort(below.begin(), below.end());
-    size_t out = 0;
-    for (size_t i = 0; i < below.size();) {
-      uint64_t count = 0;
-      size_t j = i;
-      for (; j < below.size() && below[j].first == below[i].first; ++j) count += below[j].second;
-      below[out++] = {below[i].first, count};
-      i = j;
-    }
-    below.resize(out);
-    here.clear();
-    // Only exclusive nodes can have exclusive descendants.
-    for (const auto& [node, count] : below) {
-      if (count * base != erc[static_cast<size_t>(k - 1)][node]) continue;
-      bytes += nodePaperBytes(dag, k - 1, node);
-      here.emplace_back(node, count);
-    }
-  }
-  return bytes;
 }
 
 // Compares row i of the height-3 candidates with rows i+1 .. end-1 of its
@@ -397,8 +352,9 @@ std::vector<Merge> selectWithinBudget(const Dag& dag, const std::vector<std::vec
   if (merges.empty()) return {};
   std::vector<uint64_t> saved(merges.size());
   detail::parallelBlocks(merges.size(), 1024, threads, [&](size_t begin, size_t end) {
+    detail::ExclusiveWalk walk;
     for (size_t i = begin; i < end; ++i)
-      saved[i] = exclusiveBytes(dag, erc, merges[i].height, merges[i].member);
+      saved[i] = detail::exclusiveBytes(dag, erc, merges[i].height, merges[i].member, walk);
   });
   auto cost = [&](size_t i) {
     return erc[static_cast<size_t>(merges[i].height)][merges[i].member] * merges[i].distance;
@@ -709,9 +665,9 @@ Result<LossyResult> compressLossyImpl(const Dag& dag, Dag* owned, const LossyOpt
         }
       }
       std::vector<uint32_t> cand;
+      const uint64_t maxRefCount = effectiveMaxRefCount(options);
       for (uint32_t n = 0; n < dag.nodeCount(h); ++n) {
-        if (!affected[n] && erc[static_cast<size_t>(h)][n] <= effectiveMaxRefCount(options))
-          cand.push_back(n);
+        if (!affected[n] && erc[static_cast<size_t>(h)][n] <= maxRefCount) cand.push_back(n);
       }
       hr.candidates = cand.size();
       {

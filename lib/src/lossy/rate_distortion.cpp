@@ -29,6 +29,8 @@
 #include "core/bits.h"
 #include "core/id_hash_set.h"
 #include "core/parallel.h"
+#include "lossy/exclusive_bytes.h"
+#include "lossy/subtree_distance.h"
 #include "lossy/topology_hash.h"
 
 namespace lsvdag::detail {
@@ -157,61 +159,19 @@ void leafTargets(const Dag& dag, const std::vector<uint64_t>& erc,
   gather(lists, parts);
 }
 
-// Voxel difference of two subtrees of height h whose structure may differ in
-// the lowest `freedom` heights (1: 2³ blocks, 2: also whole leaves under a
-// height-3 node); false when it differs higher up. Stops once acc > limit.
-bool descend(const Dag& dag, int h, uint32_t a, uint32_t b, uint64_t limit, int freedom,
-             uint64_t& acc) {
-  if (a == b) return true;
-  if (h == kLeafHeight) {
-    const uint64_t wa = dag.leaves[a], wb = dag.leaves[b];
-    if (freedom < 1 && blockMask(wa) != blockMask(wb)) return false;
-    acc += static_cast<uint64_t>(popcount64(wa ^ wb));
-    return true;
-  }
-  const InteriorLevel& l = dag.level(h);
-  const uint8_t ma = l.masks[a], mb = l.masks[b];
-  uint32_t ca = l.firstChild[a], cb = l.firstChild[b];
-  if (ma == mb) {
-    const uint32_t k = l.firstChild[a + 1] - ca;
-    for (uint32_t i = 0; i < k; ++i) {
-      if (!descend(dag, h - 1, l.children[ca + i], l.children[cb + i], limit, freedom, acc))
-        return false;
-      if (acc > limit) return true;
-    }
-    return true;
-  }
-  if (h != 3 || freedom < 2) return false;
-  for (int o = 0; o < 8; ++o) {
-    const bool inA = ma >> o & 1, inB = mb >> o & 1;
-    uint64_t x = 0;
-    if (inA) x = dag.leaves[l.children[ca++]];
-    if (inB) x ^= dag.leaves[l.children[cb++]];
-    acc += static_cast<uint64_t>(popcount64(x));
-  }
-  return true;
-}
-
-constexpr uint64_t kDiffers = UINT64_MAX;
-
-uint64_t distance(const Dag& dag, int h, uint32_t a, uint32_t b, uint64_t limit, int freedom) {
-  uint64_t acc = 0;
-  return descend(dag, h, a, b, limit, freedom, acc) ? acc : kDiffers;
-}
-
-// The distance of two height-3 nodes, kDiffers unless their topology
+// The distance of two height-3 nodes, kTopologyDiffers unless their topology
 // (child mask and leaves' block masks) is equal: the hot comparison, with
 // the popcount instruction where the processor has it.
 template <int (*Popcount)(uint64_t)>
 inline uint64_t height3Distance(const Dag& dag, uint32_t a, uint32_t b) {
   const InteriorLevel& l = dag.level(3);
-  if (l.masks[a] != l.masks[b]) return kDiffers;
+  if (l.masks[a] != l.masks[b]) return kTopologyDiffers;
   const uint32_t fa = l.firstChild[a], fb = l.firstChild[b];
   const uint32_t k = l.firstChild[a + 1] - fa;
   uint64_t d = 0;
   for (uint32_t i = 0; i < k; ++i) {
     const uint64_t wa = dag.leaves[l.children[fa + i]], wb = dag.leaves[l.children[fb + i]];
-    if (blockMask(wa) != blockMask(wb)) return kDiffers;
+    if (blockMask(wa) != blockMask(wb)) return kTopologyDiffers;
     d += static_cast<uint64_t>(Popcount(wa ^ wb));
   }
   return d;
@@ -221,26 +181,26 @@ uint64_t height3DistancePortable(const Dag& dag, uint32_t a, uint32_t b) {
   return height3Distance<popcount64>(dag, a, b);
 }
 // The distance of two height-4 nodes (freedom at most 1), as distance():
-// kDiffers when their structure differs above the 2³ blocks (or at them,
+// kTopologyDiffers when their structure differs above the 2³ blocks (or at them,
 // with freedom 0), some value above `limit` once that is passed.
 template <int (*Popcount)(uint64_t)>
 inline uint64_t height4Distance(const Dag& dag, uint32_t a, uint32_t b, uint64_t limit,
                                 int freedom) {
   const InteriorLevel& l4 = dag.level(4);
   const InteriorLevel& l3 = dag.level(3);
-  if (l4.masks[a] != l4.masks[b]) return kDiffers;
+  if (l4.masks[a] != l4.masks[b]) return kTopologyDiffers;
   const uint32_t fa = l4.firstChild[a], fb = l4.firstChild[b];
   const uint32_t k = l4.firstChild[a + 1] - fa;
   uint64_t d = 0;
   for (uint32_t i = 0; i < k; ++i) {
     const uint32_t ca = l4.children[fa + i], cb = l4.children[fb + i];
     if (ca == cb) continue;
-    if (l3.masks[ca] != l3.masks[cb]) return kDiffers;
+    if (l3.masks[ca] != l3.masks[cb]) return kTopologyDiffers;
     const uint32_t ga = l3.firstChild[ca], gb = l3.firstChild[cb];
     const uint32_t leaves = l3.firstChild[ca + 1] - ga;
     for (uint32_t j = 0; j < leaves; ++j) {
       const uint64_t wa = dag.leaves[l3.children[ga + j]], wb = dag.leaves[l3.children[gb + j]];
-      if (freedom < 1 && blockMask(wa) != blockMask(wb)) return kDiffers;
+      if (freedom < 1 && blockMask(wa) != blockMask(wb)) return kTopologyDiffers;
       d += static_cast<uint64_t>(Popcount(wa ^ wb));
     }
     if (d > limit) return d;
@@ -293,7 +253,7 @@ struct ScanContext {
 // The nearest targets of the member at position i: outward from i in its
 // run while the difference of distances to the first pivot is within the
 // distance still of interest; `dist(j, limit)` is the distance to the node
-// at position j (kDiffers, or any value above limit, when too far).
+// at position j (kTopologyDiffers, or any value above limit, when too far).
 template <class Dist>
 inline void scanRow(const ScanContext& c, size_t i, NearestList& list, uint64_t& comparisons,
                     const Dist& dist) {
@@ -306,7 +266,7 @@ inline void scanRow(const ScanContext& c, size_t i, NearestList& list, uint64_t&
     if (b2 > limit) return;
     ++comparisons;
     const uint64_t d = dist(j, limit);
-    if (d != kDiffers && d <= limit) list.offer(y, d, c.erc[y]);
+    if (d != kTopologyDiffers && d <= limit) list.offer(y, d, c.erc[y]);
   };
   size_t down = i, up = i + 1;
   const size_t begin = c.runBegin[i], end = c.runEnd[i];
@@ -394,7 +354,7 @@ void interiorTargets(const Dag& dag, int h, const std::vector<uint32_t>& hash,
     auto full = [&](uint32_t a, uint32_t b) {
       return h == 3   ? fast3(dag, a, b)
              : h == 4 ? fast4(dag, a, b, UINT64_MAX - 1, freedom)
-                      : distance(dag, h, a, b, UINT64_MAX - 1, freedom);
+                      : subtreeDistance(dag, h, a, b, UINT64_MAX - 1, freedom);
     };
     // Each group's first pivot is its lowest id, the second the node
     // farthest from it (the lowest id among the farthest). Nodes of another
@@ -413,7 +373,7 @@ void interiorTargets(const Dag& dag, int h, const std::vector<uint32_t>& hash,
         for (size_t i = from + b0; i < from + b1; ++i) {
           if (pivot[i] == UINT32_MAX) continue;
           const uint64_t d = full(pivot[i], order[i]);
-          if (d == kDiffers) {
+          if (d == kTopologyDiffers) {
             if (mark) differs[i] = 1;
             out[order[i]] = 0;
           } else {
@@ -451,7 +411,7 @@ void interiorTargets(const Dag& dag, int h, const std::vector<uint32_t>& hash,
         uint32_t q2 = q1;
         for (uint32_t v : pending) {
           const uint64_t d = full(q1, v);
-          if (d == kDiffers) {
+          if (d == kTopologyDiffers) {
             rest.push_back(v);
             continue;
           }
@@ -545,7 +505,7 @@ void interiorTargets(const Dag& dag, int h, const std::vector<uint32_t>& hash,
       scanRow(context, i, list, part.comparisons, [&](size_t j, uint64_t limit) {
         return h == 3   ? at3(dag, x, order[j])
                : h == 4 ? at4(dag, x, order[j], limit, freedom)
-                        : distance(dag, h, x, order[j], limit, freedom);
+                        : subtreeDistance(dag, h, x, order[j], limit, freedom);
       });
       part.keep(x, list);
     }
@@ -563,53 +523,6 @@ void interiorTargets(const Dag& dag, int h, const std::vector<uint32_t>& hash,
   std::vector<uint64_t>().swap(d2);
   std::vector<std::vector<uint64_t>>().swap(scratch);
   gather(lists, parts);
-}
-
-uint64_t nodeBytes(const Dag& dag, int h, uint32_t id) {
-  if (h == kLeafHeight)
-    return 4 * (1 + static_cast<uint64_t>(popcount8(blockMask(dag.leaves[id]))));
-  const InteriorLevel& l = dag.level(h);
-  return 4 * (1 + l.firstChild[id + 1] - l.firstChild[id]);
-}
-
-// Walks the descendants all of whose occurrences lie inside `member`'s
-// (those replacing it makes unreachable), skipping targets and what lies
-// only below them; returns the member's and their bytes. With `flags`,
-// marks them gone.
-struct Walk {
-  std::vector<std::pair<uint32_t, uint64_t>> here, below;
-};
-uint64_t exclusiveBytes(const Dag& dag, const std::vector<std::vector<uint64_t>>& erc, int h,
-                        uint32_t member, Walk& w, std::vector<std::vector<uint8_t>>* flags) {
-  const uint64_t base = erc[static_cast<size_t>(h)][member];
-  uint64_t bytes = nodeBytes(dag, h, member);
-  w.here.assign(1, {member, 1});
-  for (int k = h; k > kLeafHeight && !w.here.empty(); --k) {
-    const InteriorLevel& l = dag.level(k);
-    w.below.clear();
-    for (const auto& [node, count] : w.here) {
-      for (uint32_t c = l.firstChild[node]; c < l.firstChild[node + 1]; ++c)
-        w.below.emplace_back(l.children[c], count);
-    }
-    std::sort(w.below.begin(), w.below.end());
-    w.here.clear();
-    const std::vector<uint64_t>& e = erc[static_cast<size_t>(k - 1)];
-    std::vector<uint8_t>* f = flags ? &(*flags)[static_cast<size_t>(k - 1)] : nullptr;
-    for (size_t i = 0; i < w.below.size();) {
-      uint64_t count = 0;
-      size_t j = i;
-      for (; j < w.below.size() && w.below[j].first == w.below[i].first; ++j)
-        count += w.below[j].second;
-      const uint32_t node = w.below[i].first;
-      i = j;
-      if (count * base != e[node]) continue;
-      if (f && ((*f)[node] & kIsTarget)) continue;
-      bytes += nodeBytes(dag, k - 1, node);
-      if (f) (*f)[node] |= kNoMember | kNoTarget;
-      w.here.emplace_back(node, count);
-    }
-  }
-  return bytes;
 }
 
 }  // namespace
@@ -702,7 +615,7 @@ struct RateDistortion::Impl {
     std::vector<uint64_t> saving(first ? n : 0, 0);
     std::vector<uint32_t> reach(n, 0);
     parallelBlocks(n, 1024, threads, [&](size_t begin, size_t end) {
-      Walk w;
+      ExclusiveWalk w;
       for (size_t x = begin; x < end; ++x) {
         if (e[x] > maxRefCount) continue;
         reach[x] = static_cast<uint32_t>(m);
@@ -728,7 +641,7 @@ struct RateDistortion::Impl {
       for (size_t i = 0; i < hl.members.size(); ++i) hl.saving[i] = saving[hl.members[i]];
     } else {
       parallelBlocks(hl.members.size(), 256, threads, [&](size_t begin, size_t end) {
-        Walk w;
+        ExclusiveWalk w;
         for (size_t i = begin; i < end; ++i)
           hl.saving[i] = exclusiveBytes(dag, erc, h, hl.members[i], w, nullptr);
       });
@@ -793,7 +706,7 @@ Result<RateDistortionSelection> RateDistortion::select(double gain, double tieGa
   s.flags.resize(static_cast<size_t>(dag.levels) + 1);
   for (int h = kLeafHeight; h <= dag.levels; ++h)
     s.flags[static_cast<size_t>(h)].assign(dag.nodeCount(h), 0);
-  Walk walk;
+  ExclusiveWalk walk;
   std::vector<std::pair<int, uint32_t>> stack;
   struct Queued {
     double gain;
@@ -860,7 +773,7 @@ Result<RateDistortionSelection> RateDistortion::select(double gain, double tieGa
       const bool tie = q.gain < gain;
       if (cost > cap - sel.voxelsBound || (tie && cost > tieBudget - tieUsed)) continue;
       if (tie) tieUsed += cost;
-      exclusiveBytes(dag, s.erc, h, x, walk, &s.flags);
+      exclusiveBytes(dag, s.erc, h, x, walk, &s.flags, kIsTarget, kNoMember | kNoTarget);
       f[x] |= kNoMember | kNoTarget;
       f[t.node] |= kIsTarget | kNoMember;
       // Nothing at or below the target may change.
