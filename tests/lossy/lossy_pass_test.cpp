@@ -291,10 +291,7 @@ TEST(LossyPass, LosslessInputsWithoutSimilarSubtreesAreUnchanged) {
 TEST(LossyPass, BadOptionsAndInputsAreErrors) {
   const Dag dag = buildFromVoxels(5, noisyShell(5, 3));
   auto expectInvalid = [&](const LossyOptions& o, const char* what) {
-    auto r = compressLossy(dag, o);
-    ASSERT_FALSE(r.isOk()) << what;
-    EXPECT_EQ(r.status().code(), StatusCode::kInvalidArgument) << what;
-    EXPECT_FALSE(r.status().message().empty());
+    expectInvalidOptions(dag, o, what);
   };
   LossyOptions o = paperOptions();
   o.diffFactor = -1;
@@ -321,17 +318,7 @@ TEST(LossyPass, BadOptionsAndInputsAreErrors) {
 
 TEST(LossyPass, ProgressCanCancel) {
   const Dag dag = buildFromVoxels(6, noisyShell(6, 8));
-  LossyOptions o = paperOptions();
-  int calls = 0;
-  o.progress = [&](const Progress& p) {
-    EXPECT_STREQ(p.phase, "lossy");
-    EXPECT_LE(p.done, p.total);
-    return ++calls < 2;
-  };
-  auto r = compressLossy(dag, o);
-  ASSERT_FALSE(r.isOk());
-  EXPECT_EQ(r.status().code(), StatusCode::kCancelled);
-  EXPECT_EQ(calls, 2);
+  expectCancelsAtTheSecondCall(dag, paperOptions());
 }
 
 TEST(LossyPass, Thresholds) {

@@ -226,10 +226,7 @@ TEST(RateDistortion, ConsumingTheInputGivesTheSameResult) {
 TEST(RateDistortion, BadOptionsAreErrors) {
   const Dag dag = buildFromVoxels(5, noisyShell(5, 3));
   auto expectInvalid = [&](const LossyOptions& o, const char* what) {
-    auto r = compressLossy(dag, o);
-    ASSERT_FALSE(r.isOk()) << what;
-    EXPECT_EQ(r.status().code(), StatusCode::kInvalidArgument) << what;
-    EXPECT_FALSE(r.status().message().empty());
+    expectInvalidOptions(dag, o, what);
   };
   LossyOptions o;
   o.strict = true;
@@ -264,16 +261,8 @@ TEST(RateDistortion, ProgressCanCancel) {
   for (bool budget : {false, true}) {
     LossyOptions o;
     if (budget) o.maxError = 0.01;
-    int calls = 0;
-    o.progress = [&](const Progress& p) {
-      EXPECT_STREQ(p.phase, "lossy");
-      EXPECT_LE(p.done, p.total);
-      return ++calls < 2;
-    };
-    auto r = compressLossy(dag, o);
-    ASSERT_FALSE(r.isOk());
-    EXPECT_EQ(r.status().code(), StatusCode::kCancelled);
-    EXPECT_EQ(calls, 2);
+    SCOPED_TRACE(budget ? "with a budget" : "without a budget");
+    expectCancelsAtTheSecondCall(dag, o);
   }
 }
 

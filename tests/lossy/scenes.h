@@ -80,4 +80,27 @@ inline uint64_t expectExactError(const Dag& dag, const LossyResult& r, bool boun
   return brute;
 }
 
+// compressLossy() refuses `o` with kInvalidArgument and a message.
+inline void expectInvalidOptions(const Dag& dag, const LossyOptions& o, const char* what) {
+  auto r = compressLossy(dag, o);
+  ASSERT_FALSE(r.isOk()) << what;
+  EXPECT_EQ(r.status().code(), StatusCode::kInvalidArgument) << what;
+  EXPECT_FALSE(r.status().message().empty());
+}
+
+// With a progress callback that asks to stop at its second call, the pass
+// stops there with kCancelled; every call reports the lossy phase in order.
+inline void expectCancelsAtTheSecondCall(const Dag& dag, LossyOptions o) {
+  int calls = 0;
+  o.progress = [&](const Progress& p) {
+    EXPECT_STREQ(p.phase, "lossy");
+    EXPECT_LE(p.done, p.total);
+    return ++calls < 2;
+  };
+  auto r = compressLossy(dag, o);
+  ASSERT_FALSE(r.isOk());
+  EXPECT_EQ(r.status().code(), StatusCode::kCancelled);
+  EXPECT_EQ(calls, 2);
+}
+
 }  // namespace lsvdag::testing
