@@ -66,4 +66,22 @@ class RateDistortion {
   std::unique_ptr<Impl> impl_;
 };
 
+/// What the method chose: the selection, the gain it was made at and how
+/// many selections were tried.
+struct RateDistortionChoice {
+  RateDistortionSelection selection;
+  double gain = 0;
+  uint32_t selections = 0;
+};
+
+/// The merges of compressLossy() with kRateDistortion: at options.minGain,
+/// or, with a budget, at the gain its search settles on (`allowedVoxels`:
+/// the error budget as changed voxels, read only when options.maxError >=
+/// 0). Fails with kOutOfRange for a byte budget every merge leaves unmet,
+/// and with kCancelled when the progress callback asks to stop.
+Result<RateDistortionChoice> chooseRateDistortion(const Dag& dag,
+                                                  const std::vector<std::vector<uint64_t>>& erc,
+                                                  const LossyOptions& options,
+                                                  uint64_t allowedVoxels, int threads);
+
 }  // namespace lsvdag::detail
