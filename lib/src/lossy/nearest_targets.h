@@ -1,0 +1,44 @@
+// The rate-distortion method's nearest targets (docs/lossy-pass.md §16.2):
+// for each member of one height, its nearest nodes of that height within
+// reach and of the structure the freedom allows, found exactly by a
+// pivot-bounded search inside structure groups.
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include "lsvdag/dag.h"
+
+namespace lsvdag::detail {
+
+struct Near {
+  uint32_t node;
+  uint32_t distance;
+};
+
+// One height's members (those with at least one target) and what the
+// selection needs of them.
+struct HeightLists {
+  std::vector<uint32_t> members;
+  std::vector<uint32_t> first{0};  // members.size() + 1 offsets into `near`
+  std::vector<Near> near;          // nearest first
+  std::vector<uint64_t> saving;    // per member, paper-accounting bytes
+  std::vector<uint32_t> order;     // members by gain with their nearest target, best first
+  uint64_t comparisons = 0;
+  double seconds = 0;
+};
+
+/// Height 2: each leaf x with reach[x] > 0 gets the leaves one bit away
+/// (with freedom >= 1 also across 2³ blocks). Fills members, first, near
+/// and comparisons of `lists`.
+void leafTargets(const Dag& dag, const std::vector<uint64_t>& erc,
+                 const std::vector<uint32_t>& reach, int freedom, int threads, HeightLists& lists);
+
+/// Heights >= 3: each node x with reach[x] > 0 gets its nearest nodes within
+/// reach[x] voxels among those of equal `hash` and structure (up to
+/// `freedom`, as subtreeDistance()); m(h) bounds every reach.
+void interiorTargets(const Dag& dag, int h, const std::vector<uint32_t>& hash,
+                     const std::vector<uint64_t>& erc, const std::vector<uint32_t>& reach,
+                     uint64_t m, int freedom, int threads, HeightLists& lists);
+
+}  // namespace lsvdag::detail
