@@ -205,6 +205,12 @@ TEST_F(LossyCli, ByteBudgetIsKeptInTheOutputEncoding) {
   AppRun r = runApp(kConvert, {lossless_, svdag, "--lossy", "--max-bytes",
                                std::to_string(plain * 85 / 100 / 1024) + "K", "-q"});
   ASSERT_EQ(r.exitCode, 0) << r.err;
+  // Other outputs have no encoding to count in: a usage error, and no file.
+  const std::string vdb = dir_.file("budget.vdb");
+  r = runApp(kConvert, {lossless_, vdb, "--lossy", "--max-bytes", "1M", "-q"});
+  EXPECT_EQ(r.exitCode, 2);
+  EXPECT_TRUE(has(r.err, "--max-bytes applies to .lsvdag and .svdag output only")) << r.err;
+  EXPECT_FALSE(fileExists(vdb));
   // A budget no merge reaches: a clear error and no file.
   const std::string none = dir_.file("none.lsvdag");
   r = runApp(kConvert, {lossless_, none, "--lossy", "--max-bytes", "1K", "-q"});
