@@ -59,7 +59,7 @@ int check(const CLI::App& app, Options& o) {
   parseEncoding(o.encodingName, &o.encoding);  // CLI11 checked the name
   for (const char* flag :
        {"--diff-factor", "--inflation", "--max-refcount", "--strict", "--max-error", "--method",
-        "--min-gain", "--loose-topology", "--max-bytes"}) {
+        "--min-gain", "--loose-topology", "--max-bytes", "--transforms"}) {
     if (!o.lossy && app.count(flag)) return usage(std::string(flag) + " applies with --lossy only");
   }
   LossyOptions& lo = o.lossyOptions;
@@ -69,6 +69,10 @@ int check(const CLI::App& app, Options& o) {
     if (!paper && app.count(flag))
       return usage(std::string(flag) + " applies with --method paper only");
   }
+  if (paper && app.count("--transforms") && o.transformsName != "none" &&
+      o.transformsName != "auto")
+    return usage("--transforms " + o.transformsName +
+                 " applies with --method rd (the default) only");
   for (const char* flag : {"--min-gain", "--loose-topology", "--max-bytes"}) {
     if (paper && app.count(flag))
       return usage(std::string(flag) + " applies with --method rd (the default) only");
@@ -92,6 +96,18 @@ int check(const CLI::App& app, Options& o) {
                    "' is not a size > 0 such as 12M, 800K or a number of bytes");
     }
     lo.bytesEncoding = o.outFormat == SceneFormat::kSvdag ? NodeEncoding::kSvdag : o.encoding;
+  }
+  // auto: merges up to a symmetry where the output stores them.
+  const bool symmetricOut =
+      o.outFormat == SceneFormat::kLsvdag &&
+      (o.encoding == NodeEncoding::kSymmetric || o.encoding == NodeEncoding::kSymmetricCross);
+  if (o.transformsName == "all" || (o.transformsName == "auto" && !paper && symmetricOut)) {
+    lo.transforms = LossyTransforms::kAll;
+  } else if (o.transformsName == "reflections" ||
+             (o.transformsName == "auto" && !paper && o.outFormat == SceneFormat::kSsvdag)) {
+    lo.transforms = LossyTransforms::kReflections;
+  } else {
+    lo.transforms = LossyTransforms::kNone;
   }
   o.lossyOptions.threads = o.threads;
   return -1;
@@ -173,6 +189,14 @@ int parseCommandLine(int argc, char** argv, Options& o) {
                  "not at all (no 2x2x2 block empties or fills, as in the paper); 1 (default): "
                  "2x2x2 blocks may; 2: 4x4x4 leaves may too (slower)")
       ->check(CLI::Range(0, 2));
+  app.add_option("--transforms", o.transformsName,
+                 "--lossy, rd: merges up to a symmetry of the cube. all: subtrees equal up to "
+                 "an axis permutation or reflection count as one, and a subtree may merge into a "
+                 "turned copy of its target (smaller in the symmetric encodings); reflections: "
+                 "the 8 reflections only; none: as they are. auto (default): all for "
+                 "--encoding symmetric and symmetric-cross, reflections for .ssvdag output, "
+                 "none otherwise")
+      ->check(CLI::IsMember({"auto", "none", "all", "reflections"}));
   app.add_option("--max-error", o.maxError,
                  "--lossy: error budget, a fraction (0.02) or a percentage (2%) of the voxels; "
                  "the exact error never exceeds it. rd: the most bytes saved that fit; paper: the "

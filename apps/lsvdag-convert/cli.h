@@ -24,6 +24,7 @@ struct Options {
   std::string maxError;  // a fraction or a percentage ("2%")
   std::string maxBytes;  // a size ("12M") or a number of bytes
   std::string methodName = "rd";
+  std::string transformsName = "auto";
   double diffFactor = 0;     // --diff-factor, when given
   uint64_t maxRefCount = 0;  // --max-refcount, when given
 };

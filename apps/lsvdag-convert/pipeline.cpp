@@ -41,7 +41,8 @@ void recordLossy(const LossyOptions& lo, const LossyStats& stats, Metadata& meta
   const uint64_t r = effectiveMaxRefCount(lo);
   for (const char* key :
        {kMetaLossyMethod, kMetaLossyInflation, kMetaLossyStrict, kMetaLossyMaxError, kMetaLossyGain,
-        kMetaLossyMinGain, kMetaLossyLooseTopology, kMetaLossyMaxBytes, kMetaLossyBytesEncoding})
+        kMetaLossyMinGain, kMetaLossyLooseTopology, kMetaLossyMaxBytes, kMetaLossyBytesEncoding,
+        kMetaLossyTransforms})
     meta.erase(key);
   meta[kMetaError] = detail::formatNumber(stats.error());
   meta[kMetaLossyDiffFactor] = detail::formatNumber(p);
@@ -58,6 +59,11 @@ void recordLossy(const LossyOptions& lo, const LossyStats& stats, Metadata& meta
     meta[kMetaLossyLooseTopology] = std::to_string(lo.looseTopology);
     line = "lossy=rd,p:" + detail::formatNumber(p) + ",R:" + std::to_string(r) +
            ",loose:" + std::to_string(lo.looseTopology);
+    if (lo.transforms != LossyTransforms::kNone) {
+      const char* t = lo.transforms == LossyTransforms::kAll ? "all" : "reflections";
+      meta[kMetaLossyTransforms] = t;
+      line += std::string(",transforms:") + t;
+    }
     if (lo.maxError < 0 && lo.maxBytes == 0) {
       meta[kMetaLossyMinGain] = detail::formatNumber(lo.minGain);
       line += ",min-gain:" + detail::formatNumber(lo.minGain);

@@ -63,6 +63,8 @@ void lossyJson(app::JsonWriter& j, const Metadata& meta) {
   }
   if (const auto it = meta.find(kMetaLossyBytesEncoding); it != meta.end())
     j.key("bytes_encoding").value(it->second);
+  if (const auto it = meta.find(kMetaLossyTransforms); it != meta.end())
+    j.key("transforms").value(it->second);
   if (const auto it = meta.find(kMetaLossyStrict); it != meta.end())
     j.key("strict").value(it->second == "true");
   j.endObject();
@@ -174,7 +176,12 @@ void printText(const std::string& path, const FileContents& file, const DagSizes
       std::cout << " (" << changed->second << " of " << input->second << " voxels changed)";
     const auto method = file.info.metadata.find(kMetaLossyMethod);
     std::cout << ", " << (method == file.info.metadata.end() ? "paper" : method->second)
-              << " method\n";
+              << " method";
+    const auto transforms = file.info.metadata.find(kMetaLossyTransforms);
+    if (transforms != file.info.metadata.end())
+      std::cout << ", merges up to "
+                << (transforms->second == "all" ? "a symmetry" : "a reflection");
+    std::cout << "\n";
   }
   std::cout << "  sections\n";
   for (const SectionInfo& s : info.sections) {

@@ -87,19 +87,28 @@ TEST(EncodingCli, EveryEncodingConvertsValidatesRendersAndComesBackIdentical) {
   }
 }
 
+// The pass's merges do not depend on the encoding, given the same choice of
+// transforms (auto merges up to a symmetry for the symmetric encodings).
 TEST(EncodingCli, LossyComposesWithTheEncodings) {
   TempDir dir;
   const std::string a = dir.file("lossy-svdag.lsvdag"), b = dir.file("lossy-sym.lsvdag");
-  ASSERT_EQ(runApp(kConvert, {kSample, a, "--levels", "7", "--lossy", "-q"}).exitCode, 0);
-  ASSERT_EQ(
-      runApp(kConvert, {kSample, b, "--levels", "7", "--lossy", "--encoding", "symmetric", "-q"})
-          .exitCode,
-      0);
-  auto fa = readFile(a);
-  auto fb = readFile(b);
-  ASSERT_TRUE(fa && fb);
+  const std::string c = dir.file("lossy-compact-all.lsvdag"), d = dir.file("lossy-sym-auto.lsvdag");
+  auto convert = [&](const std::string& out, std::vector<std::string> extra) {
+    std::vector<std::string> args = {kSample, out, "--levels", "7", "--lossy", "-q"};
+    args.insert(args.end(), extra.begin(), extra.end());
+    ASSERT_EQ(runApp(kConvert, args).exitCode, 0) << out;
+  };
+  convert(a, {});
+  convert(b, {"--encoding", "symmetric", "--transforms", "none"});
+  convert(c, {"--encoding", "compact", "--transforms", "all"});
+  convert(d, {"--encoding", "symmetric"});
+  auto fa = readFile(a), fb = readFile(b), fc = readFile(c), fd = readFile(d);
+  ASSERT_TRUE(fa && fb && fc && fd);
   EXPECT_TRUE(identicalDags(fa->dag, fb->dag));
   EXPECT_EQ(fa->info.metadata.at(kMetaError), fb->info.metadata.at(kMetaError));
+  EXPECT_TRUE(identicalDags(fc->dag, fd->dag));
+  EXPECT_EQ(fc->info.metadata.at(kMetaError), fd->info.metadata.at(kMetaError));
+  EXPECT_FALSE(identicalDags(fa->dag, fd->dag));
 }
 
 TEST(EncodingCli, BadEncodingOptionsAreUsageErrorsAndWriteNothing) {

@@ -219,6 +219,58 @@ TEST_F(LossyCli, ByteBudgetIsKeptInTheOutputEncoding) {
   EXPECT_FALSE(fileExists(none));
 }
 
+// --transforms auto merges up to a symmetry where the output stores
+// symmetries; the choice is recorded, and `none` writes what it always did.
+TEST_F(LossyCli, TransformsFollowTheOutputEncoding) {
+  struct Case {
+    std::string name;
+    std::vector<std::string> args;
+    const char* recorded;  // lossy.transforms, or nullptr for none
+  } cases[] = {
+      {"svdag.lsvdag", {}, nullptr},
+      {"symmetric.lsvdag", {"--encoding", "symmetric"}, "all"},
+      {"symmetric-cross.lsvdag", {"--encoding", "symmetric-cross"}, "all"},
+      {"none.lsvdag", {"--encoding", "symmetric-cross", "--transforms", "none"}, nullptr},
+      {"reflections.lsvdag",
+       {"--encoding", "compact", "--transforms", "reflections"},
+       "reflections"},
+      {"paper.lsvdag", {"--encoding", "symmetric", "--method", "paper"}, nullptr},
+      {"paper-none.lsvdag", {"--method", "paper", "--transforms", "none"}, nullptr},
+  };
+  const Dag before = load(lossless_);
+  for (const Case& c : cases) {
+    const std::string out = dir_.file(c.name);
+    std::vector<std::string> args = {lossless_, out, "--lossy", "--max-error", "1%", "-q"};
+    args.insert(args.end(), c.args.begin(), c.args.end());
+    AppRun r = runApp(kConvert, args);
+    ASSERT_EQ(r.exitCode, 0) << c.name << r.err;
+    Result<FileContents> file = readFile(out);
+    ASSERT_TRUE(file.isOk());
+    const Metadata& meta = file->info.metadata;
+    const auto it = meta.find(kMetaLossyTransforms);
+    if (c.recorded) {
+      ASSERT_NE(it, meta.end()) << c.name;
+      EXPECT_EQ(it->second, c.recorded) << c.name;
+      EXPECT_TRUE(has(meta.at(kMetaOptions), std::string("transforms:") + c.recorded));
+      AppRun info = runApp(kInfo, {"--json", out});
+      EXPECT_TRUE(has(info.out, std::string("\"transforms\": \"") + c.recorded + "\"")) << info.out;
+    } else {
+      EXPECT_EQ(it, meta.end()) << c.name;
+    }
+    auto diff = diffVoxels(before, file->dag);
+    ASSERT_TRUE(diff.isOk());
+    EXPECT_LE(diff->error(), 0.01) << c.name;
+    EXPECT_EQ(meta.at(kMetaLossyVoxelsChanged), std::to_string(diff->differing)) << c.name;
+  }
+  // In the symmetric encodings merges up to a symmetry take fewer bytes.
+  const uint64_t all =
+      encodedBytes(load(dir_.file("symmetric-cross.lsvdag")), NodeEncoding::kSymmetricCross)
+          .value();
+  const uint64_t none =
+      encodedBytes(load(dir_.file("none.lsvdag")), NodeEncoding::kSymmetricCross).value();
+  EXPECT_LT(all, none);
+}
+
 TEST_F(LossyCli, ErrorBudgetIsKeptAndAcceptsPercentages) {
   const Dag before = load(lossless_);
   for (const char* budget : {"0.002", "0.2%", "0"}) {
@@ -280,6 +332,12 @@ TEST_F(LossyCli, BadLossyOptionsAreUsageErrors) {
       {{"--lossy", "--max-bytes", "1M", "--max-error", "1%"}, "not both"},
       {{"--lossy", "--max-bytes", "abc"}, "is not a size"},
       {{"--lossy", "--max-bytes", "0"}, "is not a size"},
+      {{"--transforms", "all"}, "--transforms applies with --lossy only"},
+      {{"--lossy", "--method", "paper", "--transforms", "all"},
+       "--transforms all applies with --method rd"},
+      {{"--lossy", "--method", "paper", "--transforms", "reflections"},
+       "--transforms reflections applies with --method rd"},
+      {{"--lossy", "--transforms", "some"}, "--transforms"},
   };
   for (const Case& c : cases) {
     std::vector<std::string> args = {lossless_, out};
@@ -296,7 +354,7 @@ TEST_F(LossyCli, HelpDescribesTheLossyOptions) {
   EXPECT_EQ(help.exitCode, 0);
   for (const char* flag :
        {"--lossy", "--method", "--diff-factor", "--inflation", "--max-refcount", "--strict",
-        "--max-error", "--max-bytes", "--min-gain", "--loose-topology"})
+        "--max-error", "--max-bytes", "--min-gain", "--loose-topology", "--transforms"})
     EXPECT_TRUE(has(help.out, flag)) << flag;
   // The defaults it names are the library's.
   const std::string p =

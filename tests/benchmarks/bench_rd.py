@@ -22,12 +22,19 @@ Sections (each prints a Markdown table; --sections picks some):
   bytes   Every model at L = 12: three --max-bytes budgets in svdag and in
           compact (95, 85 and 75 % of the lossless size, as far as the
           merges reach), the bytes reached and the error; with --bytes-png, the
-          error against the budget.
+          error against the budget. --byte-encodings and --byte-models pick
+          others (symmetric-cross merges up to a symmetry, as the CLI does).
+  transforms
+          Merges up to a symmetry (--transforms) in the symmetric-cross
+          encoding: bunny and dragon at L = 12 on the tool's voxel sets at 1 %,
+          2 % and the tool's exact error, and every model from its mesh at
+          L = 12 at 1 % and 2 %; none, reflections and all at each budget.
 
 Bytes are the paper's accounting (lsvdag-info's bytes_paper) unless a column
 says otherwise; errors are exact (lsvdag-diff / the pass's own count).
 
-  /usr/bin/python3 tests/benchmarks/bench_rd.py --data DIR [--sections tool sweep models bytes]
+  /usr/bin/python3 tests/benchmarks/bench_rd.py --data DIR
+      [--sections tool sweep models bytes time transforms]
       [--levels 12 13] [--threads N] [--png-out docs/rate-distortion-L12.png]
       [--tsv-out docs/rate-distortion-L12.tsv] [--bytes-png docs/max-bytes-L12.png]
 
@@ -51,8 +58,9 @@ from bench_lossy import (DEFAULT_CONVERT, MODELS, PAPER_TSV, add_data_argument, 
 TOOL_ERROR_MODELS = ["bunny", "dragon"]
 SWEEP = [0.005, 0.01, 0.015, 0.02, 0.03, 0.04, 0.05, 0.06, 0.08, 0.10]
 P_SWEEP = [0.5, 1, 2, 4]
-# The budgets of the bytes section; symmetric-cross works too (its encoding takes about a
-# second per selection tried at L = 12, so each budget takes half a minute).
+# The budgets of the bytes section by default; symmetric-cross works too (--byte-encodings;
+# its encoding takes about a second per selection tried at L = 12, so each budget takes half
+# a minute).
 BYTE_ENCODINGS = ("svdag", "compact")
 ABLATIONS = [
     ("defaults (p=2, R=16, loose 1)", []),
@@ -248,7 +256,7 @@ def section_models(tools, data, work, threads, levels, rows):
                   f"{r['seconds']['lossy']:.2f} | {d['seconds']['lossy']:.2f} |", flush=True)
 
 
-def section_bytes(tools, data, work, threads, rows, png):
+def section_bytes(tools, data, work, threads, rows, png, encodings=BYTE_ENCODINGS, only=None):
     print("\n### --max-bytes, L = 12\n")
     print("| model | encoding | lossless bytes | budget | × lossless | bytes reached | "
           "below the budget % | exact error % | selections | lossy s |")
@@ -256,12 +264,14 @@ def section_bytes(tools, data, work, threads, rows, png):
     points = []
     for model in MODELS:
         m = model_name(model)
+        if only and m not in only:
+            continue
         base = os.path.join(work, f"{m}-12.lsvdag")
         if not os.path.exists(base):
             run_convert(tools["convert"], [os.path.join(data, model), base, "--levels", 12, "-j",
                                            threads], work)
         sizes = info(tools["info"], base)["bytes_by_encoding"]
-        for enc in BYTE_ENCODINGS:
+        for enc in encodings:
             full = sizes[enc]
             for frac in (0.95, 0.85, 0.75):
                 budget = int(full * frac)
@@ -287,8 +297,9 @@ def section_bytes(tools, data, work, threads, rows, png):
         import matplotlib
         matplotlib.use("Agg")
         import matplotlib.pyplot as plt
-        fig, axes = plt.subplots(1, 2, figsize=(12.8, 5.0), squeeze=False)
-        for ax, enc in zip(axes[0], BYTE_ENCODINGS):
+        fig, axes = plt.subplots(1, len(encodings), figsize=(6.4 * len(encodings), 5.0),
+                                 squeeze=False)
+        for ax, enc in zip(axes[0], encodings):
             for m in sorted({p["model"] for p in points}):
                 pts = sorted((p for p in points if p["model"] == m and p["encoding"] == enc),
                              key=lambda p: p["budget"])
@@ -304,6 +315,52 @@ def section_bytes(tools, data, work, threads, rows, png):
         fig.savefig(png, dpi=130)
         plt.close(fig)
         print(f"wrote {png}")
+
+
+TRANSFORM_VARIANTS = ("none", "reflections", "all")
+
+
+def section_transforms(tools, data, work, threads, rows):
+    print("\n### Merges up to a symmetry, symmetric-cross encoding, L = 12\n")
+    print("| model | budget | lossless bytes | none: bytes | error % | reflections: bytes | error % | "
+          "all: bytes | error % | all / none | none s | all s |")
+    print("|---|---|---|---|---|---|---|---|---|---|---|---|", flush=True)
+    scenes = []
+    for m in TOOL_ERROR_MODELS:
+        lossless_svdag = unpack(data, f"{m}-L12-paper-tool.svdag", work)
+        tool_svdag = unpack(data, f"{m}-L12-paper-tool-lossy.svdag", work)
+        base = os.path.join(work, f"{m}-L12.lsvdag")
+        tool_lsvdag = os.path.join(work, f"{m}-L12-tool-lossy.lsvdag")
+        run_convert(tools["convert"], [lossless_svdag, base], work)
+        run_convert(tools["convert"], [tool_svdag, tool_lsvdag], work)
+        tool_error = diff_error(tools["diff"], base, tool_lsvdag)
+        scenes.append((f"{m} (tool's voxels)", base, [0.01, 0.02, tool_error]))
+    for model in MODELS:
+        m = model_name(model)
+        if m in TOOL_ERROR_MODELS:
+            continue
+        base = os.path.join(work, f"{m}-12.lsvdag")
+        run_convert(tools["convert"], [os.path.join(data, model), base, "--levels", 12, "-j", threads],
+                    work)
+        scenes.append((m, base, [0.01, 0.02]))
+    out = os.path.join(work, "out.lsvdag")
+    for name, base, budgets in scenes:
+        full = info(tools["info"], base)["bytes_by_encoding"]["symmetric-cross"]
+        for e in budgets:
+            got = {}
+            for t in TRANSFORM_VARIANTS:
+                s, _ = lossy(tools["convert"], base, out, work,
+                             ["--encoding", "symmetric-cross", "--transforms", t, "--max-error", repr(e)],
+                             threads)
+                got[t] = (info(tools["info"], out)["bytes_by_encoding"]["symmetric-cross"],
+                          s["lossy"]["error"], s["seconds"]["lossy"])
+            rows.append({"section": "transforms", "model": name, "budget": e, "lossless": full,
+                         **{f"{t}_bytes": got[t][0] for t in TRANSFORM_VARIANTS},
+                         **{f"{t}_error": got[t][1] for t in TRANSFORM_VARIANTS}})
+            cells = " | ".join(f"{got[t][0]:,} | {100 * got[t][1]:.3f}" for t in TRANSFORM_VARIANTS)
+            print(f"| {name} | {100 * e:.3f} % | {full:,} | {cells} | "
+                  f"{got['all'][0] / got['none'][0]:.3f} | {got['none'][2]:.2f} | {got['all'][2]:.2f} |",
+                  flush=True)
 
 
 def section_time(tools, data, work, threads, repeat):
@@ -350,8 +407,9 @@ def section_time(tools, data, work, threads, repeat):
 
 def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("--sections", nargs="+", default=["tool", "sweep", "models", "bytes", "time"],
-                    choices=["tool", "sweep", "models", "bytes", "time"])
+    ap.add_argument("--sections", nargs="+",
+                    default=["tool", "sweep", "models", "bytes", "time", "transforms"],
+                    choices=["tool", "sweep", "models", "bytes", "time", "transforms"])
     ap.add_argument("--repeat", type=int, default=3, help="runs per method in the time section")
     ap.add_argument("--levels", nargs="+", type=int, default=[12, 13])
     ap.add_argument("--threads", type=int, default=os.cpu_count() or 1)
@@ -360,6 +418,10 @@ def main():
     ap.add_argument("--png-out", default="", help="the sweep's plot")
     ap.add_argument("--tsv-out", default="", help="the sweep's points")
     ap.add_argument("--bytes-png", default="", help="the byte budgets' plot")
+    ap.add_argument("--byte-encodings", nargs="+", default=list(BYTE_ENCODINGS),
+                    help="the bytes section's encodings (default: svdag compact)")
+    ap.add_argument("--byte-models", nargs="+", default=None, metavar="NAME",
+                    help="the bytes section's models by name (bunny dragon ...; default: all)")
     ap.add_argument("--sweep-from", default="", metavar="TSV",
                     help="only draw --png-out from a sweep's --tsv-out (no runs)")
     a = ap.parse_args()
@@ -393,9 +455,12 @@ def main():
             section_models(tools, data, work, a.threads, a.levels, rows)
         if "time" in a.sections:
             section_time(tools, data, work, a.threads, a.repeat)
+        if "transforms" in a.sections:
+            section_transforms(tools, data, work, a.threads, rows)
         if "bytes" in a.sections:
             section_bytes(tools, data, work, a.threads, rows,
-                          repo_path(a.bytes_png) if a.bytes_png else "")
+                          repo_path(a.bytes_png) if a.bytes_png else "", a.byte_encodings,
+                          a.byte_models)
 
 
 if __name__ == "__main__":

@@ -102,6 +102,8 @@ constexpr const char* kMetaLossyStrict = "lossy.strict";  // "true" or "false"; 
 constexpr const char* kMetaLossyGain = "lossy.gain";
 constexpr const char* kMetaLossyMinGain = "lossy.min_gain";
 constexpr const char* kMetaLossyLooseTopology = "lossy.loose_topology";
+// Merges up to a symmetry: "all" or "reflections"; absent when none.
+constexpr const char* kMetaLossyTransforms = "lossy.transforms";
 constexpr const char* kMetaLossyMaxBytes = "lossy.max_bytes";            // only with a byte budget
 constexpr const char* kMetaLossyBytesEncoding = "lossy.bytes_encoding";  // with lossy.max_bytes
 constexpr const char* kMetaLossyMaxError = "lossy.max_error";  // only with an error budget

@@ -27,17 +27,33 @@ enum class LossyMethod {
   kPaper,
 };
 
+/// Which turned copies of a target the rate-distortion method may merge into
+/// (docs/lossy-pass.md §18).
+enum class LossyTransforms {
+  /// Targets as they are: the choice for the svdag and compact encodings.
+  kNone,
+  /// Members and targets are classes of subtrees equal up to one of the 48
+  /// symmetries of the cube (axis permutations and reflections), the nodes
+  /// the symmetric encodings store, and a member may merge into any turned
+  /// copy of a target found in the scene: the choice for `symmetric` and
+  /// `symmetric-cross`.
+  kAll,
+  /// The same up to the 8 reflections only, the group of the paper tool's
+  /// `.ssvdag` files.
+  kReflections,
+};
+
 struct LossyOptions {
   LossyMethod method = LossyMethod::kRateDistortion;
   /// Difference factor p: at height h two subtrees are similar when they
   /// differ in at most m = round(h² · p) voxels (height 2: one voxel, always).
-  /// Unset: 1 for kPaper, 3 for kRateDistortion (a wider pool, from which
+  /// Unset: 1 for kPaper, 2 for kRateDistortion (a wider pool, from which
   /// the gain chooses).
   std::optional<double> diffFactor;
   /// kPaper: Markov clustering inflation r (> 1): larger gives smaller clusters.
   double inflation = 2.0;
   /// Only subtrees that appear at most this often in the scene (effective
-  /// reference count) are merged. At least 1. Unset: 1 for kPaper, 4 for
+  /// reference count) are merged. At least 1. Unset: 1 for kPaper, 16 for
   /// kRateDistortion.
   std::optional<uint64_t> maxRefCount;
   /// kPaper: replace only cluster members within m voxels of their
@@ -51,6 +67,10 @@ struct LossyOptions {
   /// empties or fills a 2³ block). 1: a 2³ block may empty or fill. 2: also a
   /// whole 4³ leaf under a height-3 node (heights 5 and up; slower).
   int looseTopology = 1;
+  /// kRateDistortion: merges up to a symmetry (see LossyTransforms). The
+  /// savings are then counted over the classes, and the result is smaller
+  /// in the symmetric encodings and may be larger in the others.
+  LossyTransforms transforms = LossyTransforms::kNone;
   /// Error budget: when >= 0, the exact error (changed voxels / voxels)
   /// stays at or below this fraction. kRateDistortion: the smallest gain
   /// that fits. kPaper: the merges found with the options above are ranked

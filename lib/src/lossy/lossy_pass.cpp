@@ -13,6 +13,7 @@
 #include <cmath>
 #include <functional>
 #include <numeric>
+#include <optional>
 #include <string>
 #include <unordered_map>
 
@@ -28,6 +29,7 @@
 #include "lossy/reference_counts.h"
 #include "lossy/representatives.h"
 #include "lossy/subtree_distance.h"
+#include "lossy/symmetric_classes.h"
 #include "lossy/topology_hash.h"
 #include "lsvdag/diff.h"
 #include "lsvdag/lossy.h"
@@ -85,6 +87,8 @@ Status checkOptions(const LossyOptions& o) {
   if (o.method == LossyMethod::kPaper) {
     if (o.maxBytes > 0)
       return invalidArgument("a byte budget needs the rate-distortion method, not the paper's");
+    if (o.transforms != LossyTransforms::kNone)
+      return invalidArgument("merges up to a transform need the rate-distortion method");
   } else if (o.method == LossyMethod::kRateDistortion) {
     if (o.strict) return invalidArgument("strict applies to the paper's method only");
     if (!std::isfinite(o.minGain) || o.minGain <= 0)
@@ -95,6 +99,9 @@ Status checkOptions(const LossyOptions& o) {
                              std::to_string(o.looseTopology));
     if (o.maxBytes > 0 && o.maxError >= 0)
       return invalidArgument("give an error budget or a byte budget, not both");
+    if (o.transforms != LossyTransforms::kNone && o.transforms != LossyTransforms::kAll &&
+        o.transforms != LossyTransforms::kReflections)
+      return invalidArgument("unknown transforms choice");
   } else {
     return invalidArgument("unknown lossy method");
   }
@@ -427,12 +434,20 @@ Result<LossyResult> compressLossyImpl(const Dag& dag, Dag* owned, const LossyOpt
     ++stats.merges;
   };
   auto t2 = Clock::now();
+  // Merges up to a transform: over the classes, applied to them.
+  std::optional<detail::SymmetricClasses> classes;
+  std::vector<std::vector<uint8_t>> transforms;
   if (options.method == LossyMethod::kRateDistortion) {
-    auto chosen = detail::chooseRateDistortion(
-        dag, erc, options, allowedVoxels(options.maxError, stats.voxels), threads);
+    if (options.transforms != LossyTransforms::kNone)
+      classes = detail::symmetricClasses(dag, options.transforms == LossyTransforms::kReflections,
+                                         threads);
+    auto chosen = detail::chooseRateDistortion(dag, erc, options,
+                                               allowedVoxels(options.maxError, stats.voxels),
+                                               threads, classes ? &*classes : nullptr);
     if (!chosen.isOk()) return chosen.status();
     detail::RateDistortionSelection& sel = chosen.value().selection;
     rewire = std::move(sel.rewire);
+    transforms = std::move(sel.transforms);
     stats.heights = std::move(sel.heights);
     stats.merges = sel.merges;
     stats.gain = chosen.value().gain;
@@ -568,6 +583,27 @@ Result<LossyResult> compressLossyImpl(const Dag& dag, Dag* owned, const LossyOpt
   std::vector<uint8_t>().swap(affected);
   std::vector<uint8_t>().swap(affectedBelow);
   const double selectSeconds = secondsSince(t2);
+  if (classes) {
+    // The result first, then the exact walk of the input against it.
+    for (LossyHeightStats& hr : stats.heights)
+      hr.paperBytesBefore = detail::paperBytesAt(dag, hr.height);
+    const auto t4 = Clock::now();
+    result.dag = detail::applyClassRewire(*classes, rewire, transforms);
+    classes.reset();
+    rewire.clear();
+    stats.rewiringSeconds = selectSeconds + secondsSince(t4);
+    const auto t3 = Clock::now();
+    auto diff = diffVoxels(dag, result.dag);
+    if (!diff.isOk()) return diff.status();
+    stats.voxelsChanged = diff.value().differing;
+    stats.measureSeconds = secondsSince(t3);
+    if (owned) *owned = Dag{};
+    for (LossyHeightStats& hr : stats.heights) {
+      hr.nodesAfter = result.dag.nodeCount(hr.height);
+      hr.paperBytesAfter = detail::paperBytesAt(result.dag, hr.height);
+    }
+    return result;
+  }
   // The exact error, measured before the result exists: the walk compares
   // the input with itself rewired, whose voxels the result has (the re-merge
   // is lossless), so the two Dags are never needed whole at once.

@@ -22,8 +22,12 @@ struct HeightLists {
   std::vector<uint32_t> members;
   std::vector<uint32_t> first{0};  // members.size() + 1 offsets into `near`
   std::vector<Near> near;          // nearest first
-  std::vector<uint64_t> saving;    // per member, paper-accounting bytes
-  std::vector<uint32_t> order;     // members by gain with their nearest target, best first
+  /// Merges up to a transform (symmetric_classes.h): per entry of `near`,
+  /// the transform (a NodeTransform index) that turns its target class into
+  /// the subtree the member comes nearest; empty otherwise.
+  std::vector<uint8_t> transform;
+  std::vector<uint64_t> saving;  // per member, paper-accounting bytes
+  std::vector<uint32_t> order;   // members by gain with their nearest target, best first
   uint64_t comparisons = 0;
   double seconds = 0;
 };

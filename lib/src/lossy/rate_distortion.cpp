@@ -50,6 +50,11 @@ enum : uint8_t {
 }  // namespace
 
 struct RateDistortion::Impl {
+  // The target search runs over `plain`; members, savings and the selection
+  // over `dag`: the same Dag, or with classes their quotient.
+  const Dag& plain;
+  const std::vector<std::vector<uint64_t>>& plainErc;
+  const SymmetricClasses* classes;
   const Dag& dag;
   const std::vector<std::vector<uint64_t>>& erc;
   const LossyOptions& options;
@@ -65,9 +70,12 @@ struct RateDistortion::Impl {
   double maxGain = 0;  // of every height's lists computed so far
 
   Impl(const Dag& d, const std::vector<std::vector<uint64_t>>& e, const LossyOptions& o, double p,
-       uint64_t r, int t, bool k)
-      : dag(d),
-        erc(e),
+       uint64_t r, int t, bool k, const SymmetricClasses* c)
+      : plain(d),
+        plainErc(e),
+        classes(c),
+        dag(c ? c->quotient : d),
+        erc(c ? c->erc : e),
         options(o),
         diffFactor(p),
         maxRefCount(r),
@@ -87,27 +95,27 @@ struct RateDistortion::Impl {
     // Up to three hash chains bottom up: exact topology; blind to 2³ blocks;
     // blind to leaves too. Each height groups by the one its freedom allows,
     // and a chain is followed only as high as some height uses it.
-    hashes.assign(static_cast<size_t>(dag.levels) + 1, {});
-    const int top = dag.levels - 1;
+    hashes.assign(static_cast<size_t>(plain.levels) + 1, {});
+    const int top = plain.levels - 1;
     const int exactTop = freedom == 0 ? top : 3, blind1Top = freedom == 1 ? top : 4;
     std::vector<uint64_t> exact, blind1, blind2, up;
-    exact = topologyHashesAt(dag, kLeafHeight, {});
-    if (freedom >= 1) blind1.assign(dag.leaves.size(), 0x9e3779b97f4a7c15ULL);
+    exact = topologyHashesAt(plain, kLeafHeight, {});
+    if (freedom >= 1) blind1.assign(plain.leaves.size(), 0x9e3779b97f4a7c15ULL);
     for (int h = 3; h <= top; ++h) {
       const int f = freedomAt(h);
       if (h <= exactTop) {
-        up = topologyHashesAt(dag, h, exact);
+        up = topologyHashesAt(plain, h, exact);
         exact.swap(up);
       }
       if (freedom >= 1 && h <= blind1Top) {
-        up = topologyHashesAt(dag, h, blind1);
+        up = topologyHashesAt(plain, h, blind1);
         blind1.swap(up);
       }
       if (freedom == 2 && h >= 3) {
         if (h == 3) {
-          blind2.assign(dag.nodeCount(3), 0x51ed270b27d4eb4fULL);
+          blind2.assign(plain.nodeCount(3), 0x51ed270b27d4eb4fULL);
         } else {
-          up = topologyHashesAt(dag, h, blind2);
+          up = topologyHashesAt(plain, h, blind2);
           blind2.swap(up);
         }
       }
@@ -116,6 +124,58 @@ struct RateDistortion::Impl {
       out.resize(use.size());
       for (size_t i = 0; i < use.size(); ++i) out[i] = static_cast<uint32_t>(use[i] >> 32);
     }
+  }
+
+  // The lists of a search from every node of each member class, over
+  // classes: a target is the class of a node found, turned by the transform
+  // that makes it that node as seen from the member's stored node; each
+  // class keeps its nearest (class, transform) pairs, those in its own class
+  // left out.
+  void toClasses(int h, HeightLists& hl) const {
+    const std::vector<compact::Ref>& of = classes->classOf[static_cast<size_t>(h)];
+    struct Entry {
+      uint32_t member, distance, target;
+      uint8_t transform;
+    };
+    std::vector<Entry> all;
+    all.reserve(hl.near.size());
+    for (size_t i = 0; i < hl.members.size(); ++i) {
+      const compact::Ref member = of[hl.members[i]];
+      const NodeTransform back = NodeTransform::fromIndex(member.transform).inverse();
+      for (uint32_t k = hl.first[i]; k < hl.first[i + 1]; ++k) {
+        const compact::Ref target = of[hl.near[k].node];
+        if (target.id == member.id) continue;
+        all.push_back({member.id, hl.near[k].distance, target.id,
+                       static_cast<uint8_t>(
+                           back.compose(NodeTransform::fromIndex(target.transform)).index())});
+      }
+    }
+    std::sort(all.begin(), all.end(), [](const Entry& a, const Entry& b) {
+      if (a.member != b.member) return a.member < b.member;
+      if (a.distance != b.distance) return a.distance < b.distance;
+      if (a.target != b.target) return a.target < b.target;
+      return a.transform < b.transform;
+    });
+    HeightLists out;
+    out.comparisons = hl.comparisons;
+    hl = HeightLists{};
+    constexpr uint32_t kKeep = 8;
+    for (size_t i = 0; i < all.size();) {
+      size_t j = i;
+      uint32_t kept = 0;
+      for (; j < all.size() && all[j].member == all[i].member; ++j) {
+        if (kept == kKeep) continue;
+        if (j > i && all[j].target == all[j - 1].target && all[j].transform == all[j - 1].transform)
+          continue;
+        out.near.push_back({all[j].target, all[j].distance});
+        out.transform.push_back(all[j].transform);
+        ++kept;
+      }
+      out.members.push_back(all[i].member);
+      out.first.push_back(static_cast<uint32_t>(out.near.size()));
+      i = j;
+    }
+    hl = std::move(out);
   }
 
   // Height h's members and their targets. With `floor` > 0 only the targets
@@ -152,12 +212,22 @@ struct RateDistortion::Impl {
         }
       }
     });
+    if (classes) {
+      // A class searches from each of its nodes.
+      const std::vector<compact::Ref>& of = classes->classOf[static_cast<size_t>(h)];
+      std::vector<uint32_t> fromEach(of.size(), 0);
+      for (size_t x = 0; x < of.size(); ++x) fromEach[x] = reach[of[x].id];
+      reach.swap(fromEach);
+    }
+    const std::vector<uint64_t>& pe = plainErc[static_cast<size_t>(h)];
     if (h == kLeafHeight) {
-      leafTargets(dag, e, reach, freedom, threads, hl);
+      leafTargets(plain, pe, reach, freedom, threads, hl);
     } else {
-      interiorTargets(dag, h, hashes[static_cast<size_t>(h)], e, reach, m, freedomAt(h), threads,
+      interiorTargets(plain, h, hashes[static_cast<size_t>(h)], pe, reach, m, freedomAt(h), threads,
                       hl);
     }
+    std::vector<uint32_t>().swap(reach);
+    if (classes) toClasses(h, hl);
     hl.saving.resize(hl.members.size());
     if (first) {
       for (size_t i = 0; i < hl.members.size(); ++i) hl.saving[i] = saving[hl.members[i]];
@@ -189,9 +259,9 @@ struct RateDistortion::Impl {
 
 RateDistortion::RateDistortion(const Dag& dag, const std::vector<std::vector<uint64_t>>& erc,
                                const LossyOptions& options, double diffFactor, uint64_t maxRefCount,
-                               int threads, bool keepLists)
-    : impl_(
-          std::make_unique<Impl>(dag, erc, options, diffFactor, maxRefCount, threads, keepLists)) {}
+                               int threads, bool keepLists, const SymmetricClasses* classes)
+    : impl_(std::make_unique<Impl>(dag, erc, options, diffFactor, maxRefCount, threads, keepLists,
+                                   classes)) {}
 
 RateDistortion::~RateDistortion() = default;
 
@@ -224,6 +294,7 @@ Result<RateDistortionSelection> RateDistortion::select(double gain, double tieGa
   const int top = dag.levels - 1;
   RateDistortionSelection sel;
   sel.rewire.resize(static_cast<size_t>(dag.levels));
+  if (s.classes) sel.transforms.resize(static_cast<size_t>(dag.levels));
   sel.heights.resize(static_cast<size_t>(std::max(top - 1, 0)));
   s.flags.resize(static_cast<size_t>(dag.levels) + 1);
   for (int h = kLeafHeight; h <= dag.levels; ++h)
@@ -322,6 +393,11 @@ Result<RateDistortionSelection> RateDistortion::select(double gain, double tieGa
         for (uint32_t i = 0; i < map.size(); ++i) map[i] = i;
       }
       map[x] = t.node;
+      if (s.classes) {
+        std::vector<uint8_t>& turn = sel.transforms[static_cast<size_t>(h)];
+        if (turn.empty()) turn.resize(dag.nodeCount(h), 0);
+        turn[x] = hl.transform[hl.first[q.index] + k];
+      }
       ++hr.replaced;
       hr.voxelsChanged += cost;
       ++sel.merges;

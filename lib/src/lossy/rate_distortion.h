@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "dag/reduce.h"
+#include "lossy/symmetric_classes.h"
 #include "lsvdag/dag.h"
 #include "lsvdag/lossy.h"
 
@@ -16,6 +17,9 @@ namespace lsvdag::detail {
 /// The merges chosen at one gain.
 struct RateDistortionSelection {
   Rewire rewire;
+  /// Over classes (symmetric_classes.h): per height, per class, the
+  /// transform of its target's references (rewire[h][c] != c only).
+  std::vector<std::vector<uint8_t>> transforms;
   std::vector<LossyHeightStats> heights;  // 2 .. levels-1, bottom up
   uint64_t merges = 0;
   /// Sum over the merges of ERC(member) · d(member, target): at least the
@@ -35,10 +39,13 @@ class RateDistortion {
   /// force. With `keepLists`, prepare() finds every height's nearest targets
   /// once (about 80 bytes per candidate) for all later selections; without,
   /// each select() finds them again, one height at a time. The merges are
-  /// the same either way.
+  /// the same either way. With `classes` (of `dag`, outliving this object)
+  /// the members, targets and savings are classes up to symmetry and the
+  /// selection's rewire maps are over them, with a transform each; the
+  /// search for targets still runs over `dag`, from each class's first node.
   RateDistortion(const Dag& dag, const std::vector<std::vector<uint64_t>>& erc,
                  const LossyOptions& options, double diffFactor, uint64_t maxRefCount, int threads,
-                 bool keepLists);
+                 bool keepLists, const SymmetricClasses* classes = nullptr);
   ~RateDistortion();
   RateDistortion(const RateDistortion&) = delete;
   RateDistortion& operator=(const RateDistortion&) = delete;
@@ -79,9 +86,15 @@ struct RateDistortionChoice {
 /// the error budget as changed voxels, read only when options.maxError >=
 /// 0). Fails with kOutOfRange for a byte budget every merge leaves unmet,
 /// and with kCancelled when the progress callback asks to stop.
+/// With `classes` (of `dag`) the merges are over classes up to symmetry.
 Result<RateDistortionChoice> chooseRateDistortion(const Dag& dag,
                                                   const std::vector<std::vector<uint64_t>>& erc,
                                                   const LossyOptions& options,
-                                                  uint64_t allowedVoxels, int threads);
+                                                  uint64_t allowedVoxels, int threads,
+                                                  const SymmetricClasses* classes = nullptr);
+
+/// The scene a selection makes of `dag`: reduced, canonical.
+Dag selectedScene(const Dag& dag, const SymmetricClasses* classes,
+                  const RateDistortionSelection& selection);
 
 }  // namespace lsvdag::detail

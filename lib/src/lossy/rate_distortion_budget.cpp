@@ -148,17 +148,24 @@ Result<RateDistortionChoice> searchGain(RateDistortion& rd, bool moreFits, const
 
 }  // namespace
 
+Dag selectedScene(const Dag& dag, const SymmetricClasses* classes,
+                  const RateDistortionSelection& selection) {
+  return classes ? applyClassRewire(*classes, selection.rewire, selection.transforms)
+                 : reduceRewired(dag, selection.rewire);
+}
+
 Result<RateDistortionChoice> chooseRateDistortion(const Dag& dag,
                                                   const std::vector<std::vector<uint64_t>>& erc,
                                                   const LossyOptions& options,
-                                                  uint64_t allowedVoxels, int threads) {
+                                                  uint64_t allowedVoxels, int threads,
+                                                  const SymmetricClasses* classes) {
   const bool budget = options.maxError >= 0 || options.maxBytes > 0;
   // Keeping every height's targets costs about 80 bytes per node.
   const bool keep =
       budget && (options.memoryLimit == 0 || dag.totalNodes() * 80 <= options.memoryLimit / 2);
   if (!budget) {
     RateDistortion rd(dag, erc, options, effectiveDiffFactor(options),
-                      effectiveMaxRefCount(options), threads, false);
+                      effectiveMaxRefCount(options), threads, false, classes);
     RateDistortionChoice choice;
     LSVDAG_ASSIGN_OR_RETURN(choice.selection, rd.select(options.minGain));
     choice.gain = options.minGain;
@@ -171,7 +178,7 @@ Result<RateDistortionChoice> chooseRateDistortion(const Dag& dag,
   const double budgetBytes = static_cast<double>(options.maxBytes);
   for (double p = effectiveDiffFactor(options);; p *= 2) {
     const bool canWiden = !options.diffFactor && p * 2 <= 16;
-    RateDistortion r(dag, erc, options, p, effectiveMaxRefCount(options), threads, keep);
+    RateDistortion r(dag, erc, options, p, effectiveMaxRefCount(options), threads, keep, classes);
     LSVDAG_RETURN_IF_ERROR(r.prepare());
     bool reached = true, everyFits = false;
     double extreme = 0;
@@ -192,7 +199,7 @@ Result<RateDistortionChoice> chooseRateDistortion(const Dag& dag,
         choice, searchGain(
                     r, true,
                     [&](const RateDistortionSelection& s) -> Result<double> {
-                      const Dag reduced = reduceRewired(dag, s.rewire);
+                      const Dag reduced = selectedScene(dag, classes, s);
                       LSVDAG_ASSIGN_OR_RETURN(
                           const uint64_t b, encodedBytes(reduced, options.bytesEncoding, threads));
                       return static_cast<double>(b);

@@ -23,12 +23,14 @@ constexpr size_t kGrain = 2048;
 // The search over `dag`; with kConsume it frees each height of `dag` (a
 // Dag&&) once it has been searched.
 template <bool kConsume, class D>
-RefDag reduce(D& dag, int threads, const SymmetryOptions& options) {
+RefDag reduce(D& dag, int threads, const SymmetryOptions& options,
+              std::vector<std::vector<Ref>>* classOf) {
   threads = resolveThreads(threads);
   const int transforms = options.reflectionsOnly ? 8 : kTransforms;
   const bool firstMember = options.storeFirstMember;
   RefDag r;
   r.levels = dag.levels;
+  if (classOf) classOf->assign(static_cast<size_t>(dag.levels) + 1, {});
   r.interior.resize(dag.interior.size());
 
   // Height 2: leaves by their smallest transformed word.
@@ -137,21 +139,28 @@ RefDag reduce(D& dag, int threads, const SymmetryOptions& options) {
         }
       }
     }
+    if (classOf) (*classOf)[static_cast<size_t>(h - 1)] = std::move(map);
     map = std::move(nextMap);
     stab = std::move(nextStab);
     if constexpr (kConsume) dag.level(h) = InteriorLevel{};
   }
+  if (classOf) (*classOf)[static_cast<size_t>(dag.levels)] = std::move(map);
   return r;
 }
 
 }  // namespace
 
 RefDag reduceSymmetric(const Dag& dag, int threads, const SymmetryOptions& options) {
-  return reduce<false>(dag, threads, options);
+  return reduce<false>(dag, threads, options, nullptr);
+}
+
+RefDag reduceSymmetric(const Dag& dag, int threads, const SymmetryOptions& options,
+                       std::vector<std::vector<Ref>>* classOf) {
+  return reduce<false>(dag, threads, options, classOf);
 }
 
 RefDag reduceSymmetric(Dag&& dag, int threads, const SymmetryOptions& options) {
-  RefDag r = reduce<true>(dag, threads, options);
+  RefDag r = reduce<true>(dag, threads, options, nullptr);
   dag = Dag{};
   return r;
 }

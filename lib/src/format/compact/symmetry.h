@@ -71,6 +71,11 @@ struct SymmetryOptions {
 /// height in the order their first member appears in `dag`, and the result
 /// does not depend on the thread count.
 RefDag reduceSymmetric(const Dag& dag, int threads = 0, const SymmetryOptions& options = {});
+/// The same, also giving each input node's class: (*classOf)[h][i] is the
+/// reference (class id, transform) whose subtree node i of height h is, for
+/// h in [2, levels] (entries below 2 are left empty).
+RefDag reduceSymmetric(const Dag& dag, int threads, const SymmetryOptions& options,
+                       std::vector<std::vector<Ref>>* classOf);
 /// The same, taking `dag` over: each of its heights is freed once searched,
 /// so the input and the result are not both held whole; `dag` is left empty.
 RefDag reduceSymmetric(Dag&& dag, int threads = 0, const SymmetryOptions& options = {});
