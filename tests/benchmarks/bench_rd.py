@@ -104,18 +104,31 @@ def lossy(convert, src, dst, work, extra, threads):
     return s, rss
 
 
+def table_head(title, columns):
+    """Prints a section's title and its table's header."""
+    print(f"\n### {title}\n")
+    print("| " + " | ".join(columns) + " |")
+    print("|" + "---|" * len(columns), flush=True)
+
+
+def tool_scene(tools, data, work, m):
+    """The tool's lossless and lossy L = 12 files of model M as .lsvdag in WORK."""
+    lossless_svdag = unpack(data, f"{m}-L12-paper-tool.svdag", work)
+    tool_svdag = unpack(data, f"{m}-L12-paper-tool-lossy.svdag", work)
+    base = os.path.join(work, f"{m}-L12.lsvdag")
+    tool_lsvdag = os.path.join(work, f"{m}-L12-tool-lossy.lsvdag")
+    run_convert(tools["convert"], [lossless_svdag, base], work)
+    run_convert(tools["convert"], [tool_svdag, tool_lsvdag], work)
+    return base, tool_lsvdag
+
+
 def section_tool(tools, data, work, threads, rows):
     print("\n### Against the paper tool at its exact error, L = 12 (the tool's voxel sets)\n")
     print("| model | variant | bytes (paper) | × tool | reduction % | exact error % | gain | "
           "selections | lossy s |")
     print("|---|---|---|---|---|---|---|---|---|", flush=True)
     for m in TOOL_ERROR_MODELS:
-        lossless_svdag = unpack(data, f"{m}-L12-paper-tool.svdag", work)
-        tool_svdag = unpack(data, f"{m}-L12-paper-tool-lossy.svdag", work)
-        base = os.path.join(work, f"{m}-L12.lsvdag")
-        tool_lsvdag = os.path.join(work, f"{m}-L12-tool-lossy.lsvdag")
-        run_convert(tools["convert"], [lossless_svdag, base], work)
-        run_convert(tools["convert"], [tool_svdag, tool_lsvdag], work)
+        base, tool_lsvdag = tool_scene(tools, data, work, m)
         lossless_bytes = info(tools["info"], base)["bytes_paper"]
         tool_bytes = info(tools["info"], tool_lsvdag)["bytes_paper"]
         tool_error = diff_error(tools["diff"], base, tool_lsvdag)
@@ -257,10 +270,9 @@ def section_models(tools, data, work, threads, levels, rows):
 
 
 def section_bytes(tools, data, work, threads, rows, png, encodings=BYTE_ENCODINGS, only=None):
-    print("\n### --max-bytes, L = 12\n")
-    print("| model | encoding | lossless bytes | budget | × lossless | bytes reached | "
-          "below the budget % | exact error % | selections | lossy s |")
-    print("|---|---|---|---|---|---|---|---|---|---|", flush=True)
+    table_head("--max-bytes, L = 12",
+               ["model", "encoding", "lossless bytes", "budget", "× lossless", "bytes reached",
+                "below the budget %", "exact error %", "selections", "lossy s"])
     points = []
     for model in MODELS:
         m = model_name(model)
@@ -321,18 +333,12 @@ TRANSFORM_VARIANTS = ("none", "reflections", "all")
 
 
 def section_transforms(tools, data, work, threads, rows):
-    print("\n### Merges up to a symmetry, symmetric-cross encoding, L = 12\n")
-    print("| model | budget | lossless bytes | none: bytes | error % | reflections: bytes | error % | "
-          "all: bytes | error % | all / none | none s | all s |")
-    print("|---|---|---|---|---|---|---|---|---|---|---|---|", flush=True)
+    table_head("Merges up to a symmetry, symmetric-cross encoding, L = 12",
+               ["model", "budget", "lossless bytes", "none: bytes", "error %", "reflections: bytes",
+                "error %", "all: bytes", "error %", "all / none", "none s", "all s"])
     scenes = []
     for m in TOOL_ERROR_MODELS:
-        lossless_svdag = unpack(data, f"{m}-L12-paper-tool.svdag", work)
-        tool_svdag = unpack(data, f"{m}-L12-paper-tool-lossy.svdag", work)
-        base = os.path.join(work, f"{m}-L12.lsvdag")
-        tool_lsvdag = os.path.join(work, f"{m}-L12-tool-lossy.lsvdag")
-        run_convert(tools["convert"], [lossless_svdag, base], work)
-        run_convert(tools["convert"], [tool_svdag, tool_lsvdag], work)
+        base, tool_lsvdag = tool_scene(tools, data, work, m)
         tool_error = diff_error(tools["diff"], base, tool_lsvdag)
         scenes.append((f"{m} (tool's voxels)", base, [0.01, 0.02, tool_error]))
     for model in MODELS:
