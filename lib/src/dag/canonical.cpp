@@ -46,6 +46,17 @@ bool findEqual(std::vector<std::pair<uint64_t, uint32_t>>& keyed, Less&& less, u
   return found;
 }
 
+// Whether any two of ids 0 .. n-1 are equal: one pass through a hash set,
+// cheaper than findEqual()'s sort, which then runs only to name the pair.
+template <class Hash, class Equal>
+bool anyEqual(uint32_t n, Hash&& hash, Equal&& equal) {
+  IdHashSet set(n);
+  for (uint32_t i = 0; i < n; ++i) {
+    if (set.findOrInsert(hash(i), i, [&](uint32_t j) { return equal(i, j); }) != i) return true;
+  }
+  return false;
+}
+
 }  // namespace
 
 Status checkCanonical(const Dag& dag, CanonicalDefect* defect) {
@@ -98,22 +109,36 @@ Status checkCanonical(const Dag& dag, CanonicalDefect* defect) {
   // No two equal nodes within a height, bottom-up.
   std::vector<std::pair<uint64_t, uint32_t>> keyed;
   uint32_t a = 0, b = 0;
-  keyed.resize(dag.leaves.size());
-  for (uint32_t i = 0; i < dag.leaves.size(); ++i) keyed[i] = {mix64(dag.leaves[i]), i};
   int equalAt = 0;
-  if (findEqual(
-          keyed, [&dag](uint32_t x, uint32_t y) { return dag.leaves[x] < dag.leaves[y]; }, a, b)) {
-    equalAt = kLeafHeight;
+  auto leafHash = [&dag](uint32_t i) { return mix64(dag.leaves[i]); };
+  const uint32_t leaves = static_cast<uint32_t>(dag.leaves.size());
+  if (anyEqual(leaves, leafHash,
+               [&dag](uint32_t x, uint32_t y) { return dag.leaves[x] == dag.leaves[y]; })) {
+    keyed.resize(leaves);
+    for (uint32_t i = 0; i < leaves; ++i) keyed[i] = {leafHash(i), i};
+    if (findEqual(
+            keyed, [&dag](uint32_t x, uint32_t y) { return dag.leaves[x] < dag.leaves[y]; }, a,
+            b)) {
+      equalAt = kLeafHeight;
+    }
   }
   for (int h = kLeafHeight + 1; h <= L && equalAt == 0; ++h) {
     const InteriorLevel& lvl = dag.level(h);
-    keyed.resize(lvl.nodeCount());
-    for (uint32_t i = 0; i < lvl.nodeCount(); ++i) {
+    auto hash = [&lvl](uint32_t i) {
       const uint32_t first = lvl.firstChild[i];
-      keyed[i] = {hashInterior(lvl.masks[i], lvl.children.data() + first,
-                               static_cast<int>(lvl.firstChild[i + 1] - first)),
-                  i};
-    }
+      return hashInterior(lvl.masks[i], lvl.children.data() + first,
+                          static_cast<int>(lvl.firstChild[i + 1] - first));
+    };
+    auto equal = [&lvl](uint32_t x, uint32_t y) {
+      return lvl.masks[x] == lvl.masks[y] &&
+             std::equal(lvl.children.begin() + lvl.firstChild[x],
+                        lvl.children.begin() + lvl.firstChild[x + 1],
+                        lvl.children.begin() + lvl.firstChild[y],
+                        lvl.children.begin() + lvl.firstChild[y + 1]);
+    };
+    if (!anyEqual(lvl.nodeCount(), hash, equal)) continue;
+    keyed.resize(lvl.nodeCount());
+    for (uint32_t i = 0; i < lvl.nodeCount(); ++i) keyed[i] = {hash(i), i};
     auto less = [&lvl](uint32_t x, uint32_t y) {
       if (lvl.masks[x] != lvl.masks[y]) return lvl.masks[x] < lvl.masks[y];
       return std::lexicographical_compare(

@@ -431,14 +431,14 @@ void interiorTargets(const Dag& dag, int h, const std::vector<uint32_t>& hash,
       // A block inside a large run of close pivot distances would gather most
       // of the run for a few comparisons a row: it reads the leaves in place.
       packed = hi - lo <= 16 * (end - begin);
-      if (packed) words.assign((hi - lo) * 8, 0);
+      // Every word is written below: resizing the kept buffer clears nothing.
+      if (packed) words.resize((hi - lo) * 8);
       for (size_t i = lo; packed && i < hi; ++i) {
         const uint32_t node = order[i];
         uint64_t* w = &words[(i - lo) * 8];
         uint32_t c = l.firstChild[node];
-        for (int o = 0; o < 8; ++o) {
-          if (l.masks[node] >> o & 1) w[o] = dag.leaves[l.children[c++]];
-        }
+        const uint8_t mask = l.masks[node];
+        for (int o = 0; o < 8; ++o) w[o] = (mask >> o & 1) ? dag.leaves[l.children[c++]] : 0;
       }
     }
     if (h == 3 && packed) {
@@ -457,12 +457,6 @@ void interiorTargets(const Dag& dag, int h, const std::vector<uint32_t>& hash,
       part.keep(x, list);
     }
   });
-  // The search's tables are done with before the lists are put together.
-  for (std::vector<uint32_t>* v : {&order, &cls, &groupOf, &runBegin, &runEnd})
-    std::vector<uint32_t>().swap(*v);
-  std::vector<uint64_t>().swap(d1);
-  std::vector<uint64_t>().swap(d2);
-  std::vector<std::vector<uint64_t>>().swap(scratch);
   // The search's tables are done with before the lists are put together.
   for (std::vector<uint32_t>* v : {&order, &cls, &groupOf, &runBegin, &runEnd})
     std::vector<uint32_t>().swap(*v);
