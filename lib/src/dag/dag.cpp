@@ -92,7 +92,7 @@ Status checkStructure(const Dag& dag) {
 
 uint64_t voxelCount(const Dag& dag) {
   if (dag.empty() || !checkStructure(dag).isOk()) return 0;
-  return subtreeVoxelCounts(dag)[static_cast<size_t>(dag.levels)][0];
+  return detail::voxelCountOfWellFormed(dag);
 }
 
 bool contains(const Dag& dag, uint32_t x, uint32_t y, uint32_t z) {

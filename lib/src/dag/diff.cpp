@@ -48,6 +48,15 @@ std::vector<std::vector<uint64_t>> subtreeVoxelCounts(const Dag& dag) {
   return subtreeVoxelCountsUpTo(dag, 0);
 }
 
+namespace detail {
+
+uint64_t voxelCountOfWellFormed(const Dag& dag) {
+  if (dag.empty()) return 0;
+  return subtreeVoxelCountsUpTo(dag, dag.levels)[static_cast<size_t>(dag.levels)][0];
+}
+
+}  // namespace detail
+
 namespace {
 
 // Memo of the walk: node pair -> differing voxels, open addressing. Keys are

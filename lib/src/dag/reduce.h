@@ -29,4 +29,8 @@ Dag reduceRewired(Dag&& dag, Rewire&& rewire);
 /// are equal and are not walked. `dag` must be well formed.
 VoxelDiff diffRewired(const Dag& dag, const Rewire& rewire);
 
+/// voxelCount() of a Dag already known to be well formed (checkStructure()),
+/// without checking it again and holding two heights' counts at a time.
+uint64_t voxelCountOfWellFormed(const Dag& dag);
+
 }  // namespace lsvdag::detail

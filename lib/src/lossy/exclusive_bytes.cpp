@@ -19,6 +19,27 @@ uint64_t exclusiveBytes(const Dag& dag, const std::vector<std::vector<uint64_t>>
                         uint8_t keep, uint8_t mark) {
   const uint64_t base = erc[static_cast<size_t>(h)][member];
   uint64_t bytes = nodePaperBytes(dag, h, member);
+  if (h == kLeafHeight + 1) {
+    // Only leaves below (most calls): each distinct child with its count of
+    // occurrences among the member's children, without the general walk.
+    const InteriorLevel& l = dag.level(h);
+    const uint32_t b = l.firstChild[member], e = l.firstChild[member + 1];
+    const std::vector<uint64_t>& el = erc[kLeafHeight];
+    std::vector<uint8_t>* f = flags ? &(*flags)[kLeafHeight] : nullptr;
+    for (uint32_t i = b; i < e; ++i) {
+      const uint32_t leaf = l.children[i];
+      bool repeat = false;
+      for (uint32_t j = b; j < i && !repeat; ++j) repeat = l.children[j] == leaf;
+      if (repeat) continue;
+      uint64_t count = 1;
+      for (uint32_t j = i + 1; j < e; ++j) count += l.children[j] == leaf ? 1 : 0;
+      if (count * base != el[leaf]) continue;
+      if (f && ((*f)[leaf] & keep)) continue;
+      bytes += nodePaperBytes(dag, kLeafHeight, leaf);
+      if (f) (*f)[leaf] |= mark;
+    }
+    return bytes;
+  }
   w.here.assign(1, {member, 1});
   for (int k = h; k > kLeafHeight && !w.here.empty(); --k) {
     const InteriorLevel& l = dag.level(k);

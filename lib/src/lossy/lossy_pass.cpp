@@ -408,7 +408,7 @@ Result<LossyResult> compressLossyImpl(const Dag& dag, Dag* owned, const LossyOpt
   const int threads = detail::resolveThreads(options.threads);
   LossyResult result;
   LossyStats& stats = result.stats;
-  stats.voxels = voxelCount(dag);
+  stats.voxels = detail::voxelCountOfWellFormed(dag);  // isCanonical() checked its structure
   if (dag.empty()) {
     result.dag = owned ? std::move(*owned) : dag;
     return result;
