@@ -213,6 +213,32 @@ TEST(RateDistortion, SameOutputForAnyThreadCountAndMemoryLimit) {
   }
 }
 
+// m(h) stops at 65,535 voxels (the lists hold distances in 16 bits), however
+// large p is: two 128³ subtrees of one structure (slabs of the two parities of
+// x + y + z, every 2³ block half full in both) merge when they differ in 49,152
+// voxels and not in 131,072.
+TEST(RateDistortion, TheReachIsCappedAt65535Voxels) {
+  for (const uint32_t thickness : {3u, 8u}) {
+    std::vector<Voxel> voxels;
+    for (uint32_t x = 0; x < 128; ++x) {
+      for (uint32_t y = 0; y < 128; ++y) {
+        for (uint32_t z = 0; z < thickness; ++z) {
+          voxels.push_back({x + ((x + y + z) % 2 == 0 ? 0u : 128u), y, z});
+        }
+      }
+    }
+    const Dag dag = buildFromVoxels(8, voxels);
+    LossyOptions o;
+    o.minGain = 1e-9;
+    o.diffFactor = 1e6;
+    const LossyResult r = compress(dag, o);
+    expectExactError(dag, r, false);
+    const LossyHeightStats& h7 = r.stats.heights[5];
+    ASSERT_EQ(h7.height, 7);
+    EXPECT_EQ(h7.replaced, thickness == 3 ? 1u : 0u) << thickness;
+  }
+}
+
 TEST(RateDistortion, ConsumingTheInputGivesTheSameResult) {
   const Dag dag = buildFromVoxels(6, noisyShell(6, 4));
   const LossyResult kept = compress(dag);

@@ -46,7 +46,8 @@ enum class LossyTransforms {
 struct LossyOptions {
   LossyMethod method = LossyMethod::kRateDistortion;
   /// Difference factor p: at height h two subtrees are similar when they
-  /// differ in at most m = round(h² · p) voxels (height 2: one voxel, always).
+  /// differ in at most m = round(h² · p) voxels (height 2: one voxel, always;
+  /// kRateDistortion: at most 65,535).
   /// Unset: 1 for kPaper, 2 for kRateDistortion (a wider pool, from which
   /// the gain chooses).
   std::optional<double> diffFactor;

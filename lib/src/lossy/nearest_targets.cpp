@@ -43,13 +43,13 @@ struct NearestList {
 struct Part {
   std::vector<uint32_t> members;
   std::vector<uint8_t> counts;
-  std::vector<Near> near;
+  NearArray near;
   uint64_t comparisons = 0;
   void keep(uint32_t member, const NearestList& list) {
     if (list.count == 0) return;
     members.push_back(member);
     counts.push_back(static_cast<uint8_t>(list.count));
-    near.insert(near.end(), list.items, list.items + list.count);
+    for (int i = 0; i < list.count; ++i) near.push_back(list.items[i]);
   }
 };
 
@@ -66,7 +66,7 @@ void gather(HeightLists& lists, std::vector<Part>& parts) {
   lists.near.reserve(near);
   for (Part& part : parts) {
     lists.members.insert(lists.members.end(), part.members.begin(), part.members.end());
-    lists.near.insert(lists.near.end(), part.near.begin(), part.near.end());
+    lists.near.append(part.near);
     for (uint8_t c : part.counts) lists.first.push_back(lists.first.back() + c);
     part = Part{};
   }
@@ -155,8 +155,8 @@ Height4Fn height4Fn() { return height4DistancePortable; }
 // the two pivots, their run (group and class) and how far each may look.
 struct ScanContext {
   const std::vector<uint32_t>& order;
-  const std::vector<uint64_t>& d1;
-  const std::vector<uint64_t>& d2;
+  const std::vector<uint32_t>& d1;
+  const std::vector<uint32_t>& d2;
   const std::vector<uint32_t>& runBegin;
   const std::vector<uint32_t>& runEnd;
   const std::vector<uint64_t>& erc;
@@ -283,8 +283,12 @@ void interiorTargets(const Dag& dag, int h, const std::vector<uint32_t>& hash,
   // Groups of equal hash, each node's class inside its group (a hash
   // collision puts nodes of other topology into further classes) and its
   // distances to its class's two pivots.
+  // Distances to the pivots are kept in 32 bits, those beyond clamped: the
+  // clamped difference of two is still at most their difference, so the
+  // bounds below stay bounds (only looser past 2^32 voxels, at heights >= 11).
   std::vector<uint32_t> cls(n, 0), groupOf(n);
-  std::vector<uint64_t> d1(n, 0), d2(n, 0);
+  std::vector<uint32_t> d1(n, 0), d2(n, 0);
+  auto narrow = [](uint64_t d) { return static_cast<uint32_t>(std::min<uint64_t>(d, UINT32_MAX)); };
   {
     std::vector<std::pair<uint32_t, uint32_t>> byHash(n);
     for (uint32_t i = 0; i < n; ++i) byHash[i] = {hash[i], i};
@@ -314,7 +318,7 @@ void interiorTargets(const Dag& dag, int h, const std::vector<uint32_t>& hash,
       }
     }
     std::vector<uint8_t> differs(n, 0);
-    auto distancesTo = [&](const std::vector<uint32_t>& pivot, std::vector<uint64_t>& out,
+    auto distancesTo = [&](const std::vector<uint32_t>& pivot, std::vector<uint32_t>& out,
                            uint32_t from, uint32_t to, bool mark) {
       parallelBlocks(to - from, 4096, threads, [&](size_t b0, size_t b1) {
         for (size_t i = from + b0; i < from + b1; ++i) {
@@ -324,7 +328,7 @@ void interiorTargets(const Dag& dag, int h, const std::vector<uint32_t>& hash,
             if (mark) differs[i] = 1;
             out[order[i]] = 0;
           } else {
-            out[order[i]] = d;
+            out[order[i]] = narrow(d);
           }
         }
       });
@@ -357,17 +361,18 @@ void interiorTargets(const Dag& dag, int h, const std::vector<uint32_t>& hash,
         mine.clear();
         uint32_t q2 = q1;
         for (uint32_t v : pending) {
-          const uint64_t d = full(q1, v);
-          if (d == kTopologyDiffers) {
+          const uint64_t full1 = full(q1, v);
+          if (full1 == kTopologyDiffers) {
             rest.push_back(v);
             continue;
           }
+          const uint32_t d = narrow(full1);
           mine.push_back(v);
           cls[v] = c;
           d1[v] = d;
           if (d > d1[q2] || (d == d1[q2] && v < q2)) q2 = v;
         }
-        for (uint32_t v : mine) d2[v] = full(q2, v);
+        for (uint32_t v : mine) d2[v] = narrow(full(q2, v));
         pending.swap(rest);
       }
     }
@@ -389,6 +394,9 @@ void interiorTargets(const Dag& dag, int h, const std::vector<uint32_t>& hash,
     runBegin[i] = (i > 0 && sameRun(order[i - 1], order[i])) ? runBegin[i - 1] : i;
   for (uint32_t i = n; i-- > 0;)
     runEnd[i] = (i + 1 < n && sameRun(order[i + 1], order[i])) ? runEnd[i + 1] : i + 1;
+  // The runs say all the scan needs of groups and classes.
+  std::vector<uint32_t>().swap(cls);
+  std::vector<uint32_t>().swap(groupOf);
 
   const ScanContext context{order, d1, d2, runBegin, runEnd, erc, reach};
   const Height3Block block3 = height3BlockFn();
@@ -458,10 +466,8 @@ void interiorTargets(const Dag& dag, int h, const std::vector<uint32_t>& hash,
     }
   });
   // The search's tables are done with before the lists are put together.
-  for (std::vector<uint32_t>* v : {&order, &cls, &groupOf, &runBegin, &runEnd})
+  for (std::vector<uint32_t>* v : {&order, &d1, &d2, &runBegin, &runEnd})
     std::vector<uint32_t>().swap(*v);
-  std::vector<uint64_t>().swap(d1);
-  std::vector<uint64_t>().swap(d2);
   std::vector<std::vector<uint64_t>>().swap(scratch);
   gather(lists, parts);
 }

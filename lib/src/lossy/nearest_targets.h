@@ -16,12 +16,38 @@ struct Near {
   uint32_t distance;
 };
 
+/// The farthest a member looks for targets, in voxels: m(h) is capped there,
+/// so that a distance fits 16 bits in the lists (m(h) = round(h² · p) passes
+/// it only for p > 181 at height 19).
+constexpr uint32_t kMaxReach = 65535;
+
+/// Targets one after another, their ids and distances side by side: 6 bytes
+/// a target, the bulk of a height's lists.
+struct NearArray {
+  std::vector<uint32_t> node;
+  std::vector<uint16_t> distance;
+  size_t size() const { return node.size(); }
+  Near operator[](size_t k) const { return {node[k], distance[k]}; }
+  void push_back(Near n) {
+    node.push_back(n.node);
+    distance.push_back(static_cast<uint16_t>(n.distance));
+  }
+  void reserve(size_t n) {
+    node.reserve(n);
+    distance.reserve(n);
+  }
+  void append(const NearArray& other) {
+    node.insert(node.end(), other.node.begin(), other.node.end());
+    distance.insert(distance.end(), other.distance.begin(), other.distance.end());
+  }
+};
+
 // One height's members (those with at least one target) and what the
 // selection needs of them.
 struct HeightLists {
   std::vector<uint32_t> members;
   std::vector<uint32_t> first{0};  // members.size() + 1 offsets into `near`
-  std::vector<Near> near;          // nearest first
+  NearArray near;                  // nearest first
   /// Merges up to a transform (symmetric_classes.h): per entry of `near`,
   /// the transform (a NodeTransform index) that turns its target class into
   /// the subtree the member comes nearest; empty otherwise.

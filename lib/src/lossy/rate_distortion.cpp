@@ -186,7 +186,7 @@ struct RateDistortion::Impl {
     const auto t0 = Clock::now();
     HeightLists hl;
     const std::vector<uint64_t>& e = erc[static_cast<size_t>(h)];
-    const uint64_t m = std::min<uint64_t>(similarityThreshold(h, diffFactor), UINT32_MAX);
+    const uint64_t m = std::min<uint64_t>(similarityThreshold(h, diffFactor), kMaxReach);
     // Savings before any merge: no target lies below this height yet when
     // a selection reaches it, so they hold for every selection. Below height
     // 5 nearly every node is a member and a saving costs a few lookups, so
@@ -194,7 +194,8 @@ struct RateDistortion::Impl {
     // costs more than searching, and only members with targets need one.
     const uint32_t n = dag.nodeCount(h);
     const bool first = floor > 0 && h <= 4;
-    std::vector<uint64_t> saving(first ? n : 0, 0);
+    // At heights <= 4 a saving is at most 73 nodes' bytes: 32 bits hold it.
+    std::vector<uint32_t> saving(first ? n : 0, 0);
     std::vector<uint32_t> reach(n, 0);
     parallelBlocks(n, 1024, threads, [&](size_t begin, size_t end) {
       ExclusiveWalk w;
@@ -202,7 +203,8 @@ struct RateDistortion::Impl {
         if (e[x] > maxRefCount) continue;
         reach[x] = static_cast<uint32_t>(m);
         if (!first) continue;
-        saving[x] = exclusiveBytes(dag, erc, h, static_cast<uint32_t>(x), w, nullptr);
+        saving[x] = static_cast<uint32_t>(
+            exclusiveBytes(dag, erc, h, static_cast<uint32_t>(x), w, nullptr));
         // Only d <= saving / (ERC · floor) can be taken; one more for rounding.
         const double most = static_cast<double>(saving[x]) / (static_cast<double>(e[x]) * floor);
         if (most < 1 - 1e-9) {
@@ -360,7 +362,7 @@ Result<RateDistortionSelection> RateDistortion::select(double gain, double tieGa
         if (g >= tieGain) requeued.push({g, q.node, q.index, k});
         continue;
       }
-      const Near& t = hl.near[hl.first[q.index] + k];
+      const Near t = hl.near[hl.first[q.index] + k];
       // ERC · d, saturating (ERC < 2^55 and d < 2^32, but their product need not fit).
       const uint64_t cost = e[x] > UINT64_MAX / t.distance ? UINT64_MAX : e[x] * t.distance;
       const bool tie = q.gain < gain;
