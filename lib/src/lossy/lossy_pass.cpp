@@ -443,7 +443,7 @@ Result<LossyResult> compressLossyImpl(const Dag& dag, Dag* owned, const LossyOpt
                                          threads);
     auto chosen = detail::chooseRateDistortion(dag, erc, options,
                                                allowedVoxels(options.maxError, stats.voxels),
-                                               threads, classes ? &*classes : nullptr);
+                                               threads, classes ? &*classes : nullptr, &erc);
     if (!chosen.isOk()) return chosen.status();
     detail::RateDistortionSelection& sel = chosen.value().selection;
     rewire = std::move(sel.rewire);

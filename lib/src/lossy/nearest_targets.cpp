@@ -39,34 +39,50 @@ struct NearestList {
   }
 };
 
-// What one block of the search found, appended in block order.
+// What one block of the search found, appended in block order; trimmed to
+// its size when the block is done (finish()), since the parts of a height
+// are all held until the lists are put together.
 struct Part {
   std::vector<uint32_t> members;
   std::vector<uint8_t> counts;
-  NearArray near;
+  std::vector<uint32_t> node;
+  std::vector<uint16_t> distance;
   uint64_t comparisons = 0;
   void keep(uint32_t member, const NearestList& list) {
     if (list.count == 0) return;
     members.push_back(member);
     counts.push_back(static_cast<uint8_t>(list.count));
-    for (int i = 0; i < list.count; ++i) near.push_back(list.items[i]);
+    for (int i = 0; i < list.count; ++i) {
+      node.push_back(list.items[i].node);
+      distance.push_back(static_cast<uint16_t>(list.items[i].distance));
+    }
   }
+  void finish() {
+    members.shrink_to_fit();
+    counts.shrink_to_fit();
+    node.shrink_to_fit();
+    distance.shrink_to_fit();
+  }
+};
+// Calls finish() when a block's work returns, whichever way.
+struct FinishPart {
+  Part& part;
+  ~FinishPart() { part.finish(); }
 };
 
 // Appends every part in order, freeing each once copied.
 void gather(HeightLists& lists, std::vector<Part>& parts) {
-  size_t members = 0, near = 0;
+  size_t members = 0;
   for (const Part& part : parts) {
     members += part.members.size();
-    near += part.near.size();
     lists.comparisons += part.comparisons;
   }
   lists.members.reserve(members);
   lists.first.reserve(members + 1);
-  lists.near.reserve(near);
   for (Part& part : parts) {
     lists.members.insert(lists.members.end(), part.members.begin(), part.members.end());
-    lists.near.append(part.near);
+    for (size_t k = 0; k < part.node.size(); ++k)
+      lists.near.push_back({part.node[k], part.distance[k]});
     for (uint8_t c : part.counts) lists.first.push_back(lists.first.back() + c);
     part = Part{};
   }
@@ -248,6 +264,7 @@ void leafTargets(const Dag& dag, const std::vector<uint64_t>& erc,
   std::vector<Part> parts((n + kBlock - 1) / kBlock);
   parallelBlocks(n, kBlock, threads, [&](size_t begin, size_t end) {
     Part& part = parts[begin / kBlock];
+    const FinishPart finish{part};
     for (uint32_t x = static_cast<uint32_t>(begin); x < end; ++x) {
       if (reach[x] == 0) continue;
       const uint64_t w = dag.leaves[x];
@@ -299,6 +316,7 @@ void interiorTargets(const Dag& dag, int h, const std::vector<uint32_t>& hash,
       order[i] = byHash[i].second;
     }
     begins.push_back(n);
+    std::vector<std::pair<uint32_t, uint32_t>>().swap(byHash);
     const size_t groups = begins.size() - 1;
     const Height3Fn fast3 = height3Fn();
     const Height4Fn fast4 = height4Fn();
@@ -310,7 +328,8 @@ void interiorTargets(const Dag& dag, int h, const std::vector<uint32_t>& hash,
     // Each group's first pivot is its lowest id, the second the node
     // farthest from it (the lowest id among the farthest). Nodes of another
     // topology (a hash collision) are pivoted again among themselves.
-    std::vector<uint32_t> pivot1(n), pivot2(n, UINT32_MAX);
+    // The second pivot's distances are only found above height 3.
+    std::vector<uint32_t> pivot1(n), pivot2(h > 3 ? n : 0, UINT32_MAX);
     for (size_t g = 0; g < groups; ++g) {
       for (uint32_t i = begins[g]; i < begins[g + 1]; ++i) {
         groupOf[order[i]] = static_cast<uint32_t>(g);
@@ -334,6 +353,7 @@ void interiorTargets(const Dag& dag, int h, const std::vector<uint32_t>& hash,
       });
     };
     distancesTo(pivot1, d1, 0, n, true);
+    std::vector<uint32_t>().swap(pivot1);
     std::vector<uint32_t> pending, rest, mine;
     for (size_t g = 0; g < groups; ++g) {
       const uint32_t b = begins[g], e = begins[g + 1];
@@ -348,7 +368,9 @@ void interiorTargets(const Dag& dag, int h, const std::vector<uint32_t>& hash,
         const uint32_t v = order[i];
         if (d1[v] > d1[p2] || (d1[v] == d1[p2] && v < p2)) p2 = v;
       }
-      for (uint32_t i = b; i < e; ++i) pivot2[i] = differs[i] ? UINT32_MAX : p2;
+      if (h > 3) {
+        for (uint32_t i = b; i < e; ++i) pivot2[i] = differs[i] ? UINT32_MAX : p2;
+      }
       if (!collided) continue;
       // Rare: the nodes of other topology, class by class.
       pending.clear();
@@ -409,6 +431,7 @@ void interiorTargets(const Dag& dag, int h, const std::vector<uint32_t>& hash,
   std::vector<std::vector<uint64_t>> scratch(static_cast<size_t>(std::max(threads, 1)));
   parallelBlocksOnWorkers(n, kBlock, threads, [&](size_t worker, size_t begin, size_t end) {
     Part& part = parts[begin / kBlock];
+    const FinishPart finish{part};
     bool any = false;
     for (size_t i = begin; i < end && !any; ++i)
       any = runEnd[i] - runBegin[i] > 1 && reach[order[i]] > 0;

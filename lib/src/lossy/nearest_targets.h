@@ -5,6 +5,7 @@
 #pragma once
 
 #include <cstdint>
+#include <memory>
 #include <vector>
 
 #include "lsvdag/dag.h"
@@ -21,25 +22,35 @@ struct Near {
 /// it only for p > 181 at height 19).
 constexpr uint32_t kMaxReach = 65535;
 
-/// Targets one after another, their ids and distances side by side: 6 bytes
-/// a target, the bulk of a height's lists.
-struct NearArray {
-  std::vector<uint32_t> node;
-  std::vector<uint16_t> distance;
-  size_t size() const { return node.size(); }
-  Near operator[](size_t k) const { return {node[k], distance[k]}; }
+/// Targets one after another, their ids and distances side by side (6 bytes a
+/// target, the bulk of a height's lists), in chunks of 2^13: the search's
+/// many small blocks are copied into the lists block by block and freed, and
+/// chunks of about their size take up the memory they leave, where one large
+/// array would need fresh memory for all of them at once.
+class NearArray {
+ public:
+  size_t size() const { return size_; }
+  Near operator[](size_t k) const {
+    const Chunk& c = chunks_[k >> kShift];
+    return {c.node[k & kMask], c.distance[k & kMask]};
+  }
   void push_back(Near n) {
-    node.push_back(n.node);
-    distance.push_back(static_cast<uint16_t>(n.distance));
+    if ((size_ & kMask) == 0) chunks_.emplace_back();
+    Chunk& c = chunks_.back();
+    c.node[size_ & kMask] = n.node;
+    c.distance[size_ & kMask] = static_cast<uint16_t>(n.distance);
+    ++size_;
   }
-  void reserve(size_t n) {
-    node.reserve(n);
-    distance.reserve(n);
-  }
-  void append(const NearArray& other) {
-    node.insert(node.end(), other.node.begin(), other.node.end());
-    distance.insert(distance.end(), other.distance.begin(), other.distance.end());
-  }
+
+ private:
+  static constexpr int kShift = 13;
+  static constexpr size_t kMask = (size_t{1} << kShift) - 1;
+  struct Chunk {
+    std::unique_ptr<uint32_t[]> node{new uint32_t[kMask + 1]};
+    std::unique_ptr<uint16_t[]> distance{new uint16_t[kMask + 1]};
+  };
+  std::vector<Chunk> chunks_;
+  size_t size_ = 0;
 };
 
 // One height's members (those with at least one target) and what the

@@ -67,6 +67,8 @@ struct RateDistortion::Impl {
   std::vector<HeightLists> lists;             // with keepLists, per height
   std::vector<std::vector<uint8_t>> flags;
   bool prepared = false;
+  bool release = false;  // releaseAsItGoes()
+  std::vector<std::vector<uint64_t>>* releasable = nullptr;
   double maxGain = 0;  // of every height's lists computed so far
 
   Impl(const Dag& d, const std::vector<std::vector<uint64_t>>& e, const LossyOptions& o, double p,
@@ -286,6 +288,11 @@ Status RateDistortion::prepare() {
 
 double RateDistortion::maxGain() const { return impl_->maxGain; }
 
+void RateDistortion::releaseAsItGoes(std::vector<std::vector<uint64_t>>* erc) {
+  impl_->release = true;
+  impl_->releasable = erc;
+}
+
 Result<RateDistortionSelection> RateDistortion::select(double gain, double tieGain,
                                                        uint64_t tieBudget, uint64_t cap) {
   tieGain = std::min(tieGain, gain);
@@ -407,6 +414,14 @@ Result<RateDistortionSelection> RateDistortion::select(double gain, double tieGa
       sel.bytesSaved += hl.saving[q.index];
     }
     hr.clusteringSeconds = secondsSince(t0);
+    if (s.release) {
+      // Nothing reads this height's hashes, flags or (plain) reference counts
+      // again: the heights below look only further down.
+      const size_t hh = static_cast<size_t>(h);
+      std::vector<uint32_t>().swap(s.hashes[hh]);
+      std::vector<uint8_t>().swap(s.flags[hh]);
+      if (s.releasable) std::vector<uint64_t>().swap((*s.releasable)[hh]);
+    }
     if (!s.progress(static_cast<uint64_t>(top - h + 1), static_cast<uint64_t>(top - 1)))
       return cancelled("the lossy pass was cancelled");
   }

@@ -54,6 +54,11 @@ class RateDistortion {
   /// only when the progress callback cancels.
   Status prepare();
 
+  /// For a single select(): each height's hashes and flags, and its entry of
+  /// `erc` (the reference counts given to the constructor), are freed once
+  /// the selection has passed it. select() may not be called again.
+  void releaseAsItGoes(std::vector<std::vector<uint64_t>>* erc);
+
   /// The merges that save at least `gain` bytes per voxel changed, heights
   /// top down; also those of gain in [tieGain, gain) while their bound of
   /// changed voxels stays within `tieBudget`, and none beyond a bound of
@@ -87,11 +92,12 @@ struct RateDistortionChoice {
 /// 0). Fails with kOutOfRange for a byte budget every merge leaves unmet,
 /// and with kCancelled when the progress callback asks to stop.
 /// With `classes` (of `dag`) the merges are over classes up to symmetry.
-Result<RateDistortionChoice> chooseRateDistortion(const Dag& dag,
-                                                  const std::vector<std::vector<uint64_t>>& erc,
-                                                  const LossyOptions& options,
-                                                  uint64_t allowedVoxels, int threads,
-                                                  const SymmetricClasses* classes = nullptr);
+/// With `releasable` (the same object as `erc`) and no budget, each height of
+/// it is freed once the selection has passed it.
+Result<RateDistortionChoice> chooseRateDistortion(
+    const Dag& dag, const std::vector<std::vector<uint64_t>>& erc, const LossyOptions& options,
+    uint64_t allowedVoxels, int threads, const SymmetricClasses* classes = nullptr,
+    std::vector<std::vector<uint64_t>>* releasable = nullptr);
 
 /// The scene a selection makes of `dag`: reduced, canonical.
 Dag selectedScene(const Dag& dag, const SymmetricClasses* classes,

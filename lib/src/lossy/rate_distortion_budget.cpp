@@ -158,7 +158,8 @@ Result<RateDistortionChoice> chooseRateDistortion(const Dag& dag,
                                                   const std::vector<std::vector<uint64_t>>& erc,
                                                   const LossyOptions& options,
                                                   uint64_t allowedVoxels, int threads,
-                                                  const SymmetricClasses* classes) {
+                                                  const SymmetricClasses* classes,
+                                                  std::vector<std::vector<uint64_t>>* releasable) {
   const bool budget = options.maxError >= 0 || options.maxBytes > 0;
   // Keeping every height's targets costs about 80 bytes per node.
   const bool keep =
@@ -166,6 +167,7 @@ Result<RateDistortionChoice> chooseRateDistortion(const Dag& dag,
   if (!budget) {
     RateDistortion rd(dag, erc, options, effectiveDiffFactor(options),
                       effectiveMaxRefCount(options), threads, false, classes);
+    rd.releaseAsItGoes(releasable);
     RateDistortionChoice choice;
     LSVDAG_ASSIGN_OR_RETURN(choice.selection, rd.select(options.minGain));
     choice.gain = options.minGain;
