@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <cstdlib>
+#include <filesystem>
 #include <iostream>
 #include <string>
 #include <vector>
@@ -32,6 +33,12 @@ int usage(const std::string& message) {
   return app::kExitUsage;
 }
 
+// Whether two paths name one existing file (through links too).
+bool sameFile(const std::string& a, const std::string& b) {
+  std::error_code ec;
+  return std::filesystem::equivalent(a, b, ec) && !ec;
+}
+
 // The checks that CLI11 cannot make: which options apply to these files.
 int check(const CLI::App& app, Options& o) {
   o.inFormat = io::sceneFormatOf(o.input);
@@ -50,6 +57,13 @@ int check(const CLI::App& app, Options& o) {
   if (const std::string m = app::checkInputOptions(app, o.in, {o.inFormat}); !m.empty()) {
     return usage(m);
   }
+  // Writing over the input would lose it (the output replaces its path).
+  if (sameFile(o.input, o.output))
+    return usage("output '" + o.output + "' is the input file; write the result to another path");
+  if (!o.statsPath.empty() && sameFile(o.input, o.statsPath))
+    return usage("--stats-json '" + o.statsPath + "' is the input file");
+  if (!o.statsPath.empty() && (o.statsPath == o.output || sameFile(o.output, o.statsPath)))
+    return usage("--stats-json '" + o.statsPath + "' is the output file");
   if (o.outFormat != SceneFormat::kVdb && app.count("--vdb-type"))
     return usage("--vdb-type applies to .vdb output only");
   if (o.outFormat != SceneFormat::kLsvdag && o.zstd)

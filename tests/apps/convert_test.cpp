@@ -80,6 +80,40 @@ TEST(ConvertCli, UsageErrorsExitTwoAndWriteNothing) {
   }
 }
 
+// The output (or --stats-json) naming the input, by its path or through a
+// link, is refused before any work, and the input keeps its bytes.
+TEST(ConvertCli, NeverWritesOverItsInput) {
+  TempDir dir;
+  const std::string in = dir.file("in.lsvdag");
+  ASSERT_EQ(runApp(kConvert, {kSample, in, "--levels", "6", "-q"}).exitCode, 0);
+  const std::string before = readBytes(in);
+  const std::string link = dir.file("link.lsvdag");
+  ASSERT_EQ(symlink(in.c_str(), link.c_str()), 0);
+  const std::string out = dir.file("out.lsvdag");
+  struct Case {
+    std::vector<std::string> args;
+    std::string message;
+  } cases[] = {
+      {{in, in, "--lossy"}, "is the input file"},
+      {{in, dir.path() + "/./in.lsvdag"}, "is the input file"},
+      {{in, link, "--lossy"}, "is the input file"},
+      {{link, in}, "is the input file"},
+      {{in, out, "--stats-json", in}, "--stats-json '" + in + "' is the input file"},
+      {{in, out, "--stats-json", out}, "is the output file"},
+  };
+  for (const Case& c : cases) {
+    AppRun r = runApp(kConvert, c.args);
+    EXPECT_EQ(r.exitCode, 2) << c.message;
+    EXPECT_TRUE(has(r.err, c.message)) << "stderr: " << r.err;
+    EXPECT_TRUE(readBytes(in) == before) << c.message;
+    EXPECT_FALSE(fileExists(out)) << c.message;
+  }
+  // Another path still works, and the input is still the input.
+  EXPECT_EQ(runApp(kConvert, {link, out, "-q"}).exitCode, 0);
+  EXPECT_TRUE(fileExists(out));
+  EXPECT_TRUE(readBytes(in) == before);
+}
+
 TEST(ConvertCli, ConvertsTheSampleMeshLikeTheLibrary) {
   TempDir dir;
   const std::string out = dir.file("knot.lsvdag");
