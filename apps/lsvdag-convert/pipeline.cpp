@@ -2,9 +2,12 @@
 
 #include "core/text.h"
 
+#include <unistd.h>
+
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
+#include <filesystem>
 #include <iostream>
 #include <string>
 #include <utility>
@@ -112,9 +115,25 @@ Status save(const Options& o, Dag&& dag, const Metadata& meta) {
   }
 }
 
+// The folder `path` will be written into exists and can be written: checked
+// before the work, so that a typo in it is not found after a whole conversion.
+Status checkWritableFolder(const std::string& path, const char* what) {
+  const std::filesystem::path parent = std::filesystem::path(path).parent_path();
+  const std::string folder = parent.empty() ? std::string(".") : parent.string();
+  std::error_code ec;
+  if (!std::filesystem::is_directory(folder, ec))
+    return ioError(std::string(what) + " '" + path + "': folder '" + folder + "' does not exist");
+  if (::access(folder.c_str(), W_OK | X_OK) != 0)
+    return ioError(std::string(what) + " '" + path + "': folder '" + folder + "' is not writable");
+  return Status::ok();
+}
+
 }  // namespace
 
 Result<Run> run(Options& o, app::ProgressBar& bar) {
+  LSVDAG_RETURN_IF_ERROR(checkWritableFolder(o.output, "output"));
+  if (!o.statsPath.empty())
+    LSVDAG_RETURN_IF_ERROR(checkWritableFolder(o.statsPath, "--stats-json"));
   const auto t0 = Clock::now();
   Result<io::Scene> loaded = app::readInput(o.input, o.in, o.threads, bar);
   bar.finish();

@@ -114,6 +114,44 @@ TEST(ConvertCli, NeverWritesOverItsInput) {
   EXPECT_TRUE(readBytes(in) == before);
 }
 
+// A folder that is missing or read-only, for the output or --stats-json, is
+// an error (exit 1) that names it before any work: no output, no stats.
+TEST(ConvertCli, ChecksTheOutputFoldersFirst) {
+  TempDir dir;
+  const std::string locked = dir.file("locked");
+  ASSERT_EQ(mkdir(locked.c_str(), 0500), 0);
+  const std::string out = dir.file("out.lsvdag"), stats = dir.file("stats.json");
+  struct Case {
+    std::vector<std::string> args;
+    std::string message;
+  } cases[] = {
+      {{kSample, dir.file("missing/out.lsvdag"), "--levels", "6"},
+       "folder '" + dir.file("missing") + "' does not exist"},
+      {{kSample, out, "--levels", "6", "--stats-json", dir.file("missing/s.json")},
+       "--stats-json '" + dir.file("missing/s.json") + "'"},
+      {{kSample, out, "--levels", "6", "--stats-json", stats, "--lossy", "--max-error", "1%",
+        "--encoding", "symmetric"},
+       ""},
+  };
+  const bool root = geteuid() == 0;  // root writes into read-only folders
+  for (const Case& c : cases) {
+    AppRun r = runApp(kConvert, c.args);
+    if (c.message.empty()) {
+      EXPECT_EQ(r.exitCode, 0) << r.err;
+      continue;
+    }
+    EXPECT_EQ(r.exitCode, 1) << c.message;
+    EXPECT_TRUE(has(r.err, c.message)) << "stderr: " << r.err;
+    EXPECT_FALSE(fileExists(out)) << c.message;
+    EXPECT_FALSE(fileExists(stats)) << c.message;
+  }
+  if (!root) {
+    AppRun r = runApp(kConvert, {kSample, locked + "/out.lsvdag", "--levels", "6"});
+    EXPECT_EQ(r.exitCode, 1);
+    EXPECT_TRUE(has(r.err, "is not writable")) << r.err;
+  }
+}
+
 TEST(ConvertCli, ConvertsTheSampleMeshLikeTheLibrary) {
   TempDir dir;
   const std::string out = dir.file("knot.lsvdag");
