@@ -1,6 +1,9 @@
 // lsvdag-convert: meshes, OpenVDB grids and the paper tool's .svdag files to
 // .lsvdag, and .lsvdag back to .vdb and .svdag. The command line is cli.cpp,
 // the conversion pipeline.cpp, the summary and --stats-json report.cpp.
+#include <filesystem>
+#include <system_error>
+
 #include "app_support.h"
 #include "cli.h"
 #include "pipeline.h"
@@ -16,7 +19,13 @@ int main(int argc, char** argv) {
   Result<convert::Run> r = convert::run(o, bar);
   if (!r) return app::fail(program, r.status());
   if (!o.statsPath.empty()) {
-    if (Status s = convert::writeStatsJson(o, *r); !s.isOk()) return app::fail(program, s);
+    // All outputs or none: without its statistics the output is removed too.
+    if (Status s = convert::writeStatsJson(o, *r); !s.isOk()) {
+      std::error_code ec;
+      std::filesystem::remove(o.output, ec);
+      return app::fail(
+          program, Status(s.code(), s.message() + " (so '" + o.output + "' was not kept either)"));
+    }
   }
   if (!o.quiet) convert::printSummary(o, *r);
   return app::kExitOk;

@@ -152,6 +152,19 @@ TEST(ConvertCli, ChecksTheOutputFoldersFirst) {
   }
 }
 
+// --stats-json that cannot be written (here: a folder) fails the run, and
+// the output is not left behind without it.
+TEST(ConvertCli, AllOutputsOrNone) {
+  TempDir dir;
+  const std::string out = dir.file("out.lsvdag"), folder = dir.file("stats");
+  ASSERT_EQ(mkdir(folder.c_str(), 0700), 0);
+  AppRun r = runApp(kConvert, {kSample, out, "--levels", "6", "--stats-json", folder, "-q"});
+  EXPECT_EQ(r.exitCode, 1);
+  EXPECT_TRUE(has(r.err, folder)) << r.err;
+  EXPECT_TRUE(has(r.err, "was not kept either")) << r.err;
+  EXPECT_FALSE(fileExists(out));
+}
+
 TEST(ConvertCli, ConvertsTheSampleMeshLikeTheLibrary) {
   TempDir dir;
   const std::string out = dir.file("knot.lsvdag");
@@ -196,15 +209,15 @@ TEST(ConvertCli, StatsJsonIsReplacedAtomically) {
   EXPECT_EQ(listDir(dir.path()), (std::vector<std::string>{"knot.lsvdag", "stats.json"}));
 
   // A directory in the way, or a folder that does not exist: exit 1, the
-  // path named, nothing left behind.
+  // path named, nothing left behind, and no output without its statistics
+  // (the first run's output was replaced by the failed run's, then removed).
   ASSERT_EQ(::mkdir(dir.file("taken.json").c_str(), 0755), 0);
   for (const std::string& bad : {dir.file("taken.json"), dir.file("no/such/dir/stats.json")}) {
     SCOPED_TRACE(bad);
     r = runApp(kConvert, {kSample, out, "--levels", "5", "--stats-json", bad, "-q"});
     EXPECT_EQ(r.exitCode, 1);
     EXPECT_TRUE(has(r.err, bad)) << r.err;
-    EXPECT_EQ(listDir(dir.path()),
-              (std::vector<std::string>{"knot.lsvdag", "stats.json", "taken.json"}));
+    EXPECT_EQ(listDir(dir.path()), (std::vector<std::string>{"stats.json", "taken.json"}));
   }
 }
 
