@@ -2,7 +2,9 @@
 
 #include <algorithm>
 #include <cstdio>
+#include <filesystem>
 #include <string>
+#include <system_error>
 #include <thread>
 
 #include "app_support.h"
@@ -75,11 +77,15 @@ void printSummary(const Options& o, const Run& r) {
   const std::string lodNote = o.lod > 0 && o.outFormat == io::SceneFormat::kVdb
                                   ? " (before --lod " + std::to_string(o.lod) + ")"
                                   : "";
+  // What was written first (the file's own size, in whatever format), then
+  // the scene's size in the svdag layout and the paper's accounting.
+  std::error_code ec;
+  const uintmax_t file = std::filesystem::file_size(o.output, ec);
   std::printf(
-      "%s: %llu voxels, %llu nodes, %llu bytes (svdag), %llu bytes (paper accounting), %.2f "
-      "s%s\n",
-      o.output.c_str(), static_cast<unsigned long long>(w.voxels),
-      static_cast<unsigned long long>(w.nodes),
+      "%s: %llu bytes written, %llu voxels, %llu nodes, %llu bytes in the svdag layout, %llu "
+      "bytes (paper accounting), %.2f s%s\n",
+      o.output.c_str(), ec ? 0ULL : static_cast<unsigned long long>(file),
+      static_cast<unsigned long long>(w.voxels), static_cast<unsigned long long>(w.nodes),
       static_cast<unsigned long long>(w.sizes.svdagBytes()),
       static_cast<unsigned long long>(w.sizes.paperBytes), r.totalSeconds, lodNote.c_str());
   if (r.lossy) {

@@ -172,6 +172,13 @@ TEST(ConvertCli, ConvertsTheSampleMeshLikeTheLibrary) {
   AppRun r = runApp(kConvert, {kSample, out, "--levels", "6", "--stats-json", stats});
   ASSERT_EQ(r.exitCode, 0) << r.err;
   EXPECT_TRUE(has(r.out, "11756 voxels"));
+  // The summary gives the size of the file written, in its own format.
+  EXPECT_TRUE(has(r.out, ": " + std::to_string(readBytes(out).size()) + " bytes written")) << r.out;
+  const std::string svdag = dir.file("knot.svdag");
+  AppRun sv = runApp(kConvert, {kSample, svdag, "--levels", "6"});
+  ASSERT_EQ(sv.exitCode, 0) << sv.err;
+  EXPECT_TRUE(has(sv.out, ": " + std::to_string(readBytes(svdag).size()) + " bytes written"))
+      << sv.out;
   EXPECT_TRUE(r.err.empty()) << "no progress bar when stderr is not a terminal: " << r.err;
 
   Result<ValidationReport> valid = validateFile(out, ValidationMode::kFull);
