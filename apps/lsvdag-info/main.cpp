@@ -257,15 +257,20 @@ void printBuilt(const std::string& path, const io::Scene& scene, const DagSizes&
 // --contains: one point query through a read-only view: for a .lsvdag file
 // it maps the file and reads only the nodes on the query's path; a scene
 // built in memory is encoded for it first.
-void query(const std::string& path, const DagView& view, const std::vector<uint32_t>& xyz, int lod,
+void query(const std::string& path, const DagView& view, const std::vector<int64_t>& xyz, int lod,
            bool json) {
-  const bool solid = view.contains(xyz[0], xyz[1], xyz[2], lod);
+  // A point outside the scene, negative coordinates too, is empty.
+  bool inside = true;
+  for (int64_t c : xyz) inside = inside && c >= 0 && c <= int64_t{UINT32_MAX};
+  const bool solid =
+      inside && view.contains(static_cast<uint32_t>(xyz[0]), static_cast<uint32_t>(xyz[1]),
+                              static_cast<uint32_t>(xyz[2]), lod);
   if (json) {
     app::JsonWriter j;
     j.beginObject();
     j.key("file").value(path);
     j.key("point").beginArray();
-    for (uint32_t c : xyz) j.value(c);
+    for (int64_t c : xyz) j.value(c);
     j.endArray();
     j.key("lod").value(lod);
     j.key("contains").value(solid);
@@ -312,7 +317,7 @@ int main(int argc, char** argv) {
                  "The scene: .lsvdag, or a mesh, .vdb, .svdag, .esvdag or .ssvdag built in memory")
       ->required();
   app.add_flag("--json", json, "Print one JSON object instead of text");
-  std::vector<uint32_t> contains;
+  std::vector<int64_t> contains;
   int lod = 0;
   app.add_option("--contains", contains,
                  "Only answer whether voxel X Y Z (voxel coordinates) is set, through a "

@@ -196,7 +196,11 @@ TEST(InfoApp, ContainsAnswersOnePointQuery) {
            {{"--contains", "0", "0", "0", "--lod", "2"}, "cell at lod 2 of (0, 0, 0): set\n"},
            {{"--contains", "0", "0", "4", "--lod", "2"}, "cell at lod 2 of (0, 0, 4): empty\n"},
            {{"--contains", "0", "0", "0", "--lod", "5"}, "cell at lod 5 of (0, 0, 0): set\n"},
-           {{"--contains", "99", "0", "0"}, "voxel (99, 0, 0): empty\n"}}) {
+           {{"--contains", "99", "0", "0"}, "voxel (99, 0, 0): empty\n"},
+           // Outside on the negative side: empty too, not a parse error.
+           {{"--contains", "-1", "2", "3"}, "voxel (-1, 2, 3): empty\n"},
+           {{"--contains", "1", "-2", "3", "--lod", "1"}, "cell at lod 1 of (1, -2, 3): empty\n"},
+           {{"--contains", "4294967296", "0", "0"}, "voxel (4294967296, 0, 0): empty\n"}}) {
     std::vector<std::string> args{path};
     args.insert(args.end(), c.args.begin(), c.args.end());
     const AppRun r = run(kInfo, args);
