@@ -583,14 +583,14 @@ Result<LossyResult> compressLossyImpl(const Dag& dag, Dag* owned, const LossyOpt
   std::vector<uint8_t>().swap(affected);
   std::vector<uint8_t>().swap(affectedBelow);
   const double selectSeconds = secondsSince(t2);
+  for (LossyHeightStats& hr : stats.heights)
+    hr.paperBytesBefore = detail::paperBytesAt(dag, hr.height);
   if (classes) {
-    // The result first, then the exact walk of the input against it.
-    for (LossyHeightStats& hr : stats.heights)
-      hr.paperBytesBefore = detail::paperBytesAt(dag, hr.height);
+    // Merges up to a transform: the result first (the classes expanded),
+    // then the exact walk of the input against it.
     const auto t4 = Clock::now();
     result.dag = detail::applyClassRewire(*classes, rewire, transforms);
     classes.reset();
-    rewire.clear();
     stats.rewiringSeconds = selectSeconds + secondsSince(t4);
     const auto t3 = Clock::now();
     auto diff = diffVoxels(dag, result.dag);
@@ -598,25 +598,19 @@ Result<LossyResult> compressLossyImpl(const Dag& dag, Dag* owned, const LossyOpt
     stats.voxelsChanged = diff.value().differing;
     stats.measureSeconds = secondsSince(t3);
     if (owned) *owned = Dag{};
-    for (LossyHeightStats& hr : stats.heights) {
-      hr.nodesAfter = result.dag.nodeCount(hr.height);
-      hr.paperBytesAfter = detail::paperBytesAt(result.dag, hr.height);
-    }
-    return result;
+  } else {
+    // The exact error, measured before the result exists: the walk compares
+    // the input with itself rewired, whose voxels the result has (the
+    // re-merge is lossless), so the two Dags are never needed whole at once.
+    const auto t3 = Clock::now();
+    stats.voxelsChanged = detail::diffRewired(dag, rewire).differing;
+    stats.measureSeconds = secondsSince(t3);
+    const auto t4 = Clock::now();
+    result.dag = owned ? detail::reduceRewired(std::move(*owned), std::move(rewire))
+                       : detail::reduceRewired(dag, rewire);
+    stats.rewiringSeconds = selectSeconds + secondsSince(t4);
   }
-  // The exact error, measured before the result exists: the walk compares
-  // the input with itself rewired, whose voxels the result has (the re-merge
-  // is lossless), so the two Dags are never needed whole at once.
-  const auto t3 = Clock::now();
-  stats.voxelsChanged = detail::diffRewired(dag, rewire).differing;
-  stats.measureSeconds = secondsSince(t3);
-  for (LossyHeightStats& hr : stats.heights)
-    hr.paperBytesBefore = detail::paperBytesAt(dag, hr.height);
-  const auto t4 = Clock::now();
-  result.dag = owned ? detail::reduceRewired(std::move(*owned), std::move(rewire))
-                     : detail::reduceRewired(dag, rewire);
   rewire.clear();
-  stats.rewiringSeconds = selectSeconds + secondsSince(t4);
   for (LossyHeightStats& hr : stats.heights) {
     hr.nodesAfter = result.dag.nodeCount(hr.height);
     hr.paperBytesAfter = detail::paperBytesAt(result.dag, hr.height);

@@ -88,11 +88,12 @@ void gather(HeightLists& lists, std::vector<Part>& parts) {
   }
 }
 
-// The distance of two height-3 nodes, kTopologyDiffers unless their topology
-// (child mask and leaves' block masks) is equal: the hot comparison, with
-// the popcount instruction where the processor has it.
+// The distance of two height-3 nodes, kTopologyDiffers unless their child
+// masks are equal and, with `exactBlocks`, their leaves' block masks too:
+// the hot comparison, with the popcount instruction where the processor has
+// it, and the inner one of height 4's.
 template <int (*Popcount)(uint64_t)>
-inline uint64_t height3Distance(const Dag& dag, uint32_t a, uint32_t b) {
+inline uint64_t height3Pair(const Dag& dag, uint32_t a, uint32_t b, bool exactBlocks) {
   const InteriorLevel& l = dag.level(3);
   if (l.masks[a] != l.masks[b]) return kTopologyDiffers;
   const uint32_t fa = l.firstChild[a], fb = l.firstChild[b];
@@ -100,10 +101,15 @@ inline uint64_t height3Distance(const Dag& dag, uint32_t a, uint32_t b) {
   uint64_t d = 0;
   for (uint32_t i = 0; i < k; ++i) {
     const uint64_t wa = dag.leaves[l.children[fa + i]], wb = dag.leaves[l.children[fb + i]];
-    if (blockMask(wa) != blockMask(wb)) return kTopologyDiffers;
+    if (exactBlocks && blockMask(wa) != blockMask(wb)) return kTopologyDiffers;
     d += static_cast<uint64_t>(Popcount(wa ^ wb));
   }
   return d;
+}
+// Height 3 is grouped by exact topology.
+template <int (*Popcount)(uint64_t)>
+inline uint64_t height3Distance(const Dag& dag, uint32_t a, uint32_t b) {
+  return height3Pair<Popcount>(dag, a, b, true);
 }
 using Height3Fn = uint64_t (*)(const Dag&, uint32_t, uint32_t);
 uint64_t height3DistancePortable(const Dag& dag, uint32_t a, uint32_t b) {
@@ -116,7 +122,6 @@ template <int (*Popcount)(uint64_t)>
 inline uint64_t height4Distance(const Dag& dag, uint32_t a, uint32_t b, uint64_t limit,
                                 int freedom) {
   const InteriorLevel& l4 = dag.level(4);
-  const InteriorLevel& l3 = dag.level(3);
   if (l4.masks[a] != l4.masks[b]) return kTopologyDiffers;
   const uint32_t fa = l4.firstChild[a], fb = l4.firstChild[b];
   const uint32_t k = l4.firstChild[a + 1] - fa;
@@ -124,14 +129,9 @@ inline uint64_t height4Distance(const Dag& dag, uint32_t a, uint32_t b, uint64_t
   for (uint32_t i = 0; i < k; ++i) {
     const uint32_t ca = l4.children[fa + i], cb = l4.children[fb + i];
     if (ca == cb) continue;
-    if (l3.masks[ca] != l3.masks[cb]) return kTopologyDiffers;
-    const uint32_t ga = l3.firstChild[ca], gb = l3.firstChild[cb];
-    const uint32_t leaves = l3.firstChild[ca + 1] - ga;
-    for (uint32_t j = 0; j < leaves; ++j) {
-      const uint64_t wa = dag.leaves[l3.children[ga + j]], wb = dag.leaves[l3.children[gb + j]];
-      if (freedom < 1 && blockMask(wa) != blockMask(wb)) return kTopologyDiffers;
-      d += static_cast<uint64_t>(Popcount(wa ^ wb));
-    }
+    const uint64_t dc = height3Pair<Popcount>(dag, ca, cb, freedom < 1);
+    if (dc == kTopologyDiffers) return kTopologyDiffers;
+    d += dc;
     if (d > limit) return d;
   }
   return d;

@@ -25,15 +25,6 @@ SymmetricClasses symmetricClasses(const Dag& dag, bool reflectionsOnly, int thre
     for (size_t k = 0; k < in.children.size(); ++k) out.children[k] = in.children[k].id;
   }
   c.erc = effectiveRefCounts(q);
-  c.first.assign(static_cast<size_t>(q.levels) + 1, {});
-  for (int h = kLeafHeight; h <= q.levels; ++h) {
-    std::vector<uint32_t>& first = c.first[static_cast<size_t>(h)];
-    first.assign(q.nodeCount(h), UINT32_MAX);
-    const std::vector<compact::Ref>& of = c.classOf[static_cast<size_t>(h)];
-    for (uint32_t i = 0; i < of.size(); ++i) {
-      if (first[of[i].id] == UINT32_MAX) first[of[i].id] = i;
-    }
-  }
   return c;
 }
 

@@ -28,8 +28,6 @@ struct SymmetricClasses {
   /// Per height 2 .. levels, per node of the input: its class and the
   /// transform that turns the stored node into it.
   std::vector<std::vector<compact::Ref>> classOf;
-  /// Per height, per class: the first node of the input in it.
-  std::vector<std::vector<uint32_t>> first;
 };
 
 /// The classes of `dag` (canonical, not empty) under the 48 symmetries of
