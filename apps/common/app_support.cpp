@@ -44,6 +44,9 @@ void installInterruptHandlers() {
   sigemptyset(&sa.sa_mask);
   sigaction(SIGINT, &sa, nullptr);
   sigaction(SIGTERM, &sa, nullptr);
+  // A file past `ulimit -f` makes write() fail with EFBIG, reported as an
+  // error like a full disk, instead of killing the process.
+  signal(SIGXFSZ, SIG_IGN);
 }
 
 bool interrupted() { return gInterrupted != 0; }

@@ -36,6 +36,15 @@ target_compile_definitions(lsvdag_interrupt_cli_tests PRIVATE
 add_dependencies(lsvdag_interrupt_cli_tests lsvdag-convert)
 gtest_discover_tests(lsvdag_interrupt_cli_tests TEST_PREFIX "apps." DISCOVERY_TIMEOUT 60)
 
+add_executable(lsvdag_faults_cli_tests faults_test.cpp)
+target_link_libraries(lsvdag_faults_cli_tests PRIVATE lsvdag_test_support GTest::gtest_main
+                      $<BUILD_INTERFACE:lsvdag_warnings>)
+target_compile_definitions(lsvdag_faults_cli_tests PRIVATE
+                           LSVDAG_CONVERT_EXE="$<TARGET_FILE:lsvdag-convert>"
+                           LSVDAG_SAMPLE_MESH="${PROJECT_SOURCE_DIR}/tests/data/sample-knot.drc")
+add_dependencies(lsvdag_faults_cli_tests lsvdag-convert)
+gtest_discover_tests(lsvdag_faults_cli_tests TEST_PREFIX "apps." DISCOVERY_TIMEOUT 60)
+
 find_package(PNG REQUIRED)
 add_executable(lsvdag_render_cli_tests render_test.cpp)
 target_link_libraries(lsvdag_render_cli_tests PRIVATE lsvdag_test_support PNG::PNG GTest::gtest_main

@@ -47,14 +47,22 @@ std::vector<std::string> listDir(const std::string& path) {
   return names;
 }
 
-AppRun runApp(const std::string& exe, const std::vector<std::string>& args) {
+AppRun runApp(const std::string& exe, const std::vector<std::string>& args,
+              const RunLimits& limits) {
   static int counter = 0;
   const char* tmp = std::getenv("TMPDIR");
   const std::string base = std::string(tmp && *tmp ? tmp : "/tmp") + "/lsvdag-app-" +
                            std::to_string(::getpid()) + "-" + std::to_string(counter++);
-  std::string cmd = quote(exe);
+  std::string cmd = "exec " + quote(exe);
   for (const std::string& a : args) cmd += " " + quote(a);
   cmd += " >" + quote(base + ".out") + " 2>" + quote(base + ".err") + " </dev/null";
+  // The limits apply to the captured output too (a few lines).
+  std::string prefix;
+  if (limits.fileSizeKiB != 0) prefix += "ulimit -f " + std::to_string(limits.fileSizeKiB) + "; ";
+  if (limits.addressSpaceKiB != 0) {
+    prefix += "ulimit -v " + std::to_string(limits.addressSpaceKiB) + "; ";
+  }
+  if (!prefix.empty()) cmd = prefix + cmd;
   const int status = std::system(cmd.c_str());
   AppRun r;
   if (status != -1 && WIFEXITED(status)) r.exitCode = WEXITSTATUS(status);

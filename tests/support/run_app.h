@@ -1,6 +1,7 @@
 // Runs a built app as a separate process and captures what it did.
 #pragma once
 
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -11,8 +12,15 @@ struct AppRun {
   std::string out, err;
 };
 
+/// Limits the run is given by the shell (`ulimit`); 0: none.
+struct RunLimits {
+  uint64_t fileSizeKiB = 0;      // ulimit -f: a bigger file write fails with EFBIG
+  uint64_t addressSpaceKiB = 0;  // ulimit -v: allocations past it fail
+};
+
 /// Runs `exe args...` with no stdin; stdout and stderr are captured.
-AppRun runApp(const std::string& exe, const std::vector<std::string>& args);
+AppRun runApp(const std::string& exe, const std::vector<std::string>& args,
+              const RunLimits& limits = {});
 
 /// The whole file as bytes ("" if it cannot be read).
 std::string readBytes(const std::string& path);

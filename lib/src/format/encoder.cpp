@@ -241,11 +241,14 @@ Status streamFile(int fd, const std::string& path, const Prepared& p) {
   std::vector<uint8_t> buffer(size_t{1} << 20);
   size_t used = 0;
   Status failed;
+  // After a failed write the rest is still emitted (emitWords cannot stop)
+  // but dropped: the buffer is emptied on every flush either way.
   auto flush = [&] {
-    if (used == 0 || !failed.isOk()) return;
-    hash.update(buffer.data(), used);
-    failed = detail::writeAllBytes(fd, buffer.data(), used, path);
-    at += used;
+    if (used != 0 && failed.isOk()) {
+      hash.update(buffer.data(), used);
+      failed = detail::writeAllBytes(fd, buffer.data(), used, path);
+      at += used;
+    }
     used = 0;
   };
   if (svdag) {

@@ -3,6 +3,8 @@
 // each distinct node's mask converted once (mask_blocks.h).
 #include <openvdb/io/File.h>
 #include <openvdb/openvdb.h>
+#include <sys/stat.h>
+#include <unistd.h>
 
 #include <cctype>
 #include <cerrno>
@@ -203,12 +205,26 @@ Result<openvdb::GridBase::Ptr> exportGrid(const Dag& dag, const VdbExportOptions
   return grid;
 }
 
+// Why OpenVDB's writes to `fd` stopped, which it does not say: one more byte
+// written at the end fails the same way (a full disk, a file-size limit, an
+// I/O error) and is cut off again.
+static std::string writeFailureReason(int fd) {
+  struct stat st;
+  if (::fstat(fd, &st) != 0) return "is the disk full?";
+  const uint8_t zero = 0;
+  if (::pwrite(fd, &zero, 1, st.st_size) == 1) {
+    (void)::ftruncate(fd, st.st_size);
+    return "is the disk full?";
+  }
+  return detail::systemErrorText(errno);
+}
+
 Status writeVdb(const std::string& path, const Dag& dag, const VdbExportOptions& options) {
   if (path.empty()) return ioError("cannot write a file with an empty path");
   auto grid = exportGrid(dag, options);
   if (!grid.isOk()) return Status(grid.status().code(), path + ": " + grid.status().message());
 
-  return detail::replaceFileAtomically(path, [&](int, const std::string& temp) -> Status {
+  return detail::replaceFileAtomically(path, [&](int fd, const std::string& temp) -> Status {
     try {
       openvdb::MetaMap fileMeta;
       fileMeta.insertMeta("creator",
@@ -222,7 +238,8 @@ Status writeVdb(const std::string& path, const Dag& dag, const VdbExportOptions&
     // OpenVDB does not check its writes: a full disk shows as a truncated file
     // or unpatched offsets, which the structural check finds.
     if (Status s = detail::checkVdbFile(temp); !s.isOk()) {
-      return ioError(path + ": the written file is incomplete (is the disk full?): " + s.message());
+      return ioError(path + ": the written file is incomplete (" + writeFailureReason(fd) +
+                     "): " + s.message());
     }
     return Status::ok();
   });
