@@ -64,6 +64,16 @@ int check(const CLI::App& app, Options& o) {
     return usage("--stats-json '" + o.statsPath + "' is the input file");
   if (!o.statsPath.empty() && (o.statsPath == o.output || sameFile(o.output, o.statsPath)))
     return usage("--stats-json '" + o.statsPath + "' is the output file");
+  // An existing output is kept unless --force, as gzip and zstd do.
+  if (!o.force) {
+    for (const auto& [path, what] :
+         {std::pair<std::string, std::string>{o.output, "output"}, {o.statsPath, "--stats-json"}}) {
+      std::error_code ec;
+      if (!path.empty() && std::filesystem::exists(std::filesystem::symlink_status(path, ec)))
+        return usage(what + " '" + path +
+                     "' exists; it is kept. Give --force (-f) to overwrite it");
+    }
+  }
   if (o.outFormat != SceneFormat::kVdb && app.count("--vdb-type"))
     return usage("--vdb-type applies to .vdb output only");
   if (o.outFormat != SceneFormat::kLsvdag && o.zstd)
@@ -174,6 +184,11 @@ int parseCommandLine(int argc, char** argv, Options& o) {
       ->check(CLI::IsMember(encodingNames()));
   app.add_flag("--zstd", o.zstd,
                ".lsvdag output: compress the node section with zstd (not memory-mappable)");
+  app.add_flag("-f,--force", o.force,
+               "Overwrite an existing output (and --stats-json file). Without it an existing "
+               "file is kept and nothing is done (exit 2). The new file replaces the old "
+               "atomically and keeps its permissions; a symbolic link is followed (the file it "
+               "names is replaced, the link stays)");
   app.add_option("--stats-json", o.statsPath,
                  "Write statistics (counts, sizes, timings) as JSON to this file");
   app.add_flag("--lossy", o.lossy,

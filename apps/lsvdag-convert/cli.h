@@ -16,6 +16,7 @@ struct Options {
   app::InputOptions in;  // how a mesh or .vdb input is built
   int threads = 0, lod = 0;
   bool quiet = false, zstd = false;
+  bool force = false;  // replace an existing output (and --stats-json)
   std::string vdbType = "mask";
   std::string encodingName = "svdag";
   NodeEncoding encoding = NodeEncoding::kSvdag;

@@ -158,7 +158,7 @@ TEST(ConvertCli, AllOutputsOrNone) {
   TempDir dir;
   const std::string out = dir.file("out.lsvdag"), folder = dir.file("stats");
   ASSERT_EQ(mkdir(folder.c_str(), 0700), 0);
-  AppRun r = runApp(kConvert, {kSample, out, "--levels", "6", "--stats-json", folder, "-q"});
+  AppRun r = runApp(kConvert, {kSample, out, "--levels", "6", "--stats-json", folder, "-q", "-f"});
   EXPECT_EQ(r.exitCode, 1);
   EXPECT_TRUE(has(r.err, folder)) << r.err;
   EXPECT_TRUE(has(r.err, "was not kept either")) << r.err;
@@ -209,7 +209,7 @@ TEST(ConvertCli, StatsJsonIsReplacedAtomically) {
   TempDir dir;
   const std::string out = dir.file("knot.lsvdag");
   const std::string stats = dir.write("stats.json", "old");
-  AppRun r = runApp(kConvert, {kSample, out, "--levels", "5", "--stats-json", stats, "-q"});
+  AppRun r = runApp(kConvert, {kSample, out, "--levels", "5", "--stats-json", stats, "-q", "-f"});
   ASSERT_EQ(r.exitCode, 0) << r.err;
   EXPECT_TRUE(has(readBytes(stats), "\"voxels\": "));
   // No temporary file is left beside it.
@@ -221,7 +221,7 @@ TEST(ConvertCli, StatsJsonIsReplacedAtomically) {
   ASSERT_EQ(::mkdir(dir.file("taken.json").c_str(), 0755), 0);
   for (const std::string& bad : {dir.file("taken.json"), dir.file("no/such/dir/stats.json")}) {
     SCOPED_TRACE(bad);
-    r = runApp(kConvert, {kSample, out, "--levels", "5", "--stats-json", bad, "-q"});
+    r = runApp(kConvert, {kSample, out, "--levels", "5", "--stats-json", bad, "-q", "-f"});
     EXPECT_EQ(r.exitCode, 1);
     EXPECT_TRUE(has(r.err, bad)) << r.err;
     EXPECT_EQ(listDir(dir.path()), (std::vector<std::string>{"stats.json", "taken.json"}));
@@ -327,9 +327,57 @@ TEST(ConvertCli, FailureKeepsAnExistingOutputUntouched) {
   TempDir dir;
   const std::string out = dir.write("keep.lsvdag", "previous contents");
   const std::string bad = dir.write("bad.obj", "v 0 0 0\nf 1 1 7\n");
-  AppRun r = runApp(kConvert, {bad, out, "--levels", "5"});
+  AppRun r = runApp(kConvert, {bad, out, "--levels", "5", "--force"});
   EXPECT_EQ(r.exitCode, 1);
   EXPECT_EQ(readBytes(out), "previous contents");
+}
+
+// An existing output (or --stats-json file) is kept unless --force; with it
+// the file is replaced and keeps its mode, and a link is followed.
+TEST(ConvertCli, AnExistingOutputIsKeptUnlessForced) {
+  TempDir dir;
+  const std::string out = dir.write("o.lsvdag", "old output");
+  const std::string stats = dir.write("s.json", "old stats");
+  const std::string fresh = dir.file("fresh.lsvdag");
+  for (const auto& args : std::vector<std::vector<std::string>>{
+           {kSample, out, "--levels", "5"},
+           {kSample, fresh, "--levels", "5", "--stats-json", stats}}) {
+    AppRun r = runApp(kConvert, args);
+    EXPECT_EQ(r.exitCode, 2);
+    EXPECT_TRUE(has(r.err, "exists; it is kept. Give --force (-f) to overwrite it")) << r.err;
+    EXPECT_EQ(readBytes(out), "old output");
+    EXPECT_EQ(readBytes(stats), "old stats");
+    EXPECT_FALSE(fileExists(fresh));
+  }
+  ASSERT_EQ(::chmod(out.c_str(), 0640), 0);
+  AppRun r =
+      runApp(kConvert, {kSample, out, "--levels", "5", "-q", "--force", "--stats-json", stats});
+  ASSERT_EQ(r.exitCode, 0) << r.err;
+  EXPECT_NE(readBytes(out), "old output");
+  EXPECT_TRUE(has(readBytes(stats), "\"voxels\""));
+  struct stat st;
+  ASSERT_EQ(::stat(out.c_str(), &st), 0);
+  EXPECT_EQ(st.st_mode & 07777, 0640u);
+  EXPECT_EQ(listDir(dir.path()), (std::vector<std::string>{"o.lsvdag", "s.json"}));
+
+  // Through a link: the file it names is replaced, the link stays.
+  const std::string target = dir.write("target.lsvdag", "old target");
+  const std::string link = dir.file("link.lsvdag");
+  ASSERT_EQ(::symlink("target.lsvdag", link.c_str()), 0);
+  r = runApp(kConvert, {kSample, link, "--levels", "5", "-q"});
+  EXPECT_EQ(r.exitCode, 2) << "a link to an existing file is an existing output";
+  r = runApp(kConvert, {kSample, link, "--levels", "5", "-q", "-f"});
+  ASSERT_EQ(r.exitCode, 0) << r.err;
+  ASSERT_EQ(::lstat(link.c_str(), &st), 0);
+  EXPECT_TRUE(S_ISLNK(st.st_mode));
+  EXPECT_EQ(readBytes(target), readBytes(out));
+  // A link to nothing: an error naming it, nothing created.
+  const std::string dangling = dir.file("dangling.lsvdag");
+  ASSERT_EQ(::symlink("missing.lsvdag", dangling.c_str()), 0);
+  r = runApp(kConvert, {kSample, dangling, "--levels", "5", "-q", "-f"});
+  EXPECT_EQ(r.exitCode, 1);
+  EXPECT_TRUE(has(r.err, "dangling.lsvdag: a symbolic link to nothing")) << r.err;
+  EXPECT_FALSE(fileExists(dir.file("missing.lsvdag")));
 }
 
 TEST(ConvertCli, UnwritableOutputDirectoryIsAnIoError) {
@@ -430,7 +478,7 @@ TEST_F(ConvertFormats, VdbRoundTripKeepsEveryVoxelAndTheTransform) {
     const std::string vdb = dir_.file(std::string(type) + ".vdb"), back = dir_.file("back.lsvdag");
     AppRun r = runApp(kConvert, {scene_, vdb, "--vdb-type", type, "-q"});
     ASSERT_EQ(r.exitCode, 0) << r.err;
-    r = runApp(kConvert, {vdb, back, "-q"});
+    r = runApp(kConvert, {vdb, back, "-q", "-f"});
     ASSERT_EQ(r.exitCode, 0) << r.err;
     Result<FileContents> again = readFile(back);
     ASSERT_TRUE(again.isOk());
@@ -455,8 +503,8 @@ TEST_F(ConvertFormats, VdbRoundTripKeepsEveryVoxelAndTheTransform) {
                 1e-9);
     // And back to .lsvdag -> .vdb -> .lsvdag, now with the index origin recorded: identical nodes.
     const std::string vdb2 = dir_.file("again.vdb"), back2 = dir_.file("again.lsvdag");
-    ASSERT_EQ(runApp(kConvert, {back, vdb2, "--vdb-type", type, "-q"}).exitCode, 0);
-    ASSERT_EQ(runApp(kConvert, {vdb2, back2, "-q"}).exitCode, 0);
+    ASSERT_EQ(runApp(kConvert, {back, vdb2, "--vdb-type", type, "-q", "-f"}).exitCode, 0);
+    ASSERT_EQ(runApp(kConvert, {vdb2, back2, "-q", "-f"}).exitCode, 0);
     EXPECT_TRUE(sameNodes(again->dag, reread(back2))) << type;
   }
 }

@@ -42,7 +42,7 @@ TEST(EncodingCli, EveryEncodingConvertsValidatesRendersAndComesBackIdentical) {
     const bool cross = std::string(enc).find("-cross") != std::string::npos;
     for (bool zstd : {false, true}) {
       const std::string out = dir.file("b/knot.lsvdag");
-      std::vector<std::string> args = {svdag, out, "--encoding", enc, "-q"};
+      std::vector<std::string> args = {svdag, out, "--encoding", enc, "-q", "-f"};
       if (zstd) args.push_back("--zstd");
       AppRun r = runApp(kConvert, args);
       ASSERT_EQ(r.exitCode, 0) << r.err;
@@ -80,8 +80,8 @@ TEST(EncodingCli, EveryEncodingConvertsValidatesRendersAndComesBackIdentical) {
       EXPECT_EQ(readBytes(pngA), readBytes(pngB));
       // Back to svdag: the same bytes as converting the svdag file itself.
       const std::string back = dir.file("back.lsvdag"), direct = dir.file("direct.lsvdag");
-      ASSERT_EQ(runApp(kConvert, {out, back, "-q"}).exitCode, 0);
-      ASSERT_EQ(runApp(kConvert, {svdag, direct, "-q"}).exitCode, 0);
+      ASSERT_EQ(runApp(kConvert, {out, back, "-q", "-f"}).exitCode, 0);
+      ASSERT_EQ(runApp(kConvert, {svdag, direct, "-q", "-f"}).exitCode, 0);
       EXPECT_EQ(readBytes(back), readBytes(direct));
     }
   }

@@ -3,10 +3,13 @@
 // and of the spill files: a clear error, exit 1, no output and nothing left
 // behind.
 #include <gtest/gtest.h>
+#include <sys/wait.h>
+#include <unistd.h>
 
 #include <string>
 #include <vector>
 
+#include "core/file_io.h"
 #include "support/run_app.h"
 #include "support/test_support.h"
 
@@ -93,6 +96,47 @@ TEST(ConvertFaults, SpillWriteFailureLeavesNoSpillFiles) {
     EXPECT_TRUE(listDir(spill).empty());
     EXPECT_FALSE(fileExists(out));
   }
+}
+
+// The tag of a process of this host that has ended: "HOST-PID" with the pid
+// of a child that has exited and been reaped.
+std::string deadProcessTag() {
+  const pid_t child = ::fork();
+  if (child == 0) ::_exit(0);
+  int status = 0;
+  ::waitpid(child, &status, 0);
+  const std::string own = detail::processTag();
+  return own.substr(0, own.rfind('-') + 1) + std::to_string(child);
+}
+
+// What a run killed with SIGKILL leaves (its temporary output, its spill
+// files) is removed by the next run in the same folders; the files of running
+// processes and of other hosts are not touched.
+TEST(ConvertFaults, ALaterRunRemovesWhatAKilledRunLeft) {
+  TempDir dir;
+  const std::string spill = dir.file("spill");
+  ASSERT_EQ(runApp("/bin/mkdir", {spill}).exitCode, 0);
+  const std::string dead = deadProcessTag();
+  const std::string live = detail::processTag();  // this test runs
+  const std::vector<std::string> stale = {".out.lsvdag.tmp-" + dead + "-0",
+                                          ".out.lsvdag.tmp-" + dead + "-7"};
+  const std::vector<std::string> kept = {".out.lsvdag.tmp-" + live + "-0",
+                                         ".out.lsvdag.tmp-otherhost-1-0",
+                                         ".other.lsvdag.tmp-" + dead + "-0"};
+  for (const std::string& n : stale) dir.write(n, "partial");
+  for (const std::string& n : kept) dir.write(n, "partial");
+  const std::string staleSpill = "spill/lsvdag-spill-" + dead + "-AbC123";
+  const std::string liveSpill = "spill/lsvdag-spill-" + live + "-XyZ789";
+  dir.write(staleSpill, "spilled");
+  dir.write(liveSpill, "spilled");
+
+  AppRun r = runApp(kConvert, {kSample, dir.file("out.lsvdag"), "--levels", "8", "-q",
+                               "--memory-limit", "1K", "--tmpdir", spill});
+  ASSERT_EQ(r.exitCode, 0) << r.err;
+  for (const std::string& n : stale) EXPECT_FALSE(fileExists(dir.file(n))) << n;
+  for (const std::string& n : kept) EXPECT_TRUE(fileExists(dir.file(n))) << n;
+  EXPECT_FALSE(fileExists(dir.file(staleSpill)));
+  EXPECT_TRUE(fileExists(dir.file(liveSpill)));
 }
 
 }  // namespace

@@ -70,7 +70,7 @@ for c in "${cases[@]}"; do
   IFS='|' read -r name input args <<<"$c"
   [ "${input:0:1}" = "@" ] && input="$work/${input:1}"
   # shellcheck disable=SC2086
-  if ! "$convert" "$input" "$work/$name" -q $args 2>"$work/$name.err"; then
+  if ! "$convert" "$input" "$work/$name" -q -f $args 2>"$work/$name.err"; then
     echo "FAILED: lsvdag-convert $input $name $args"; cat "$work/$name.err"; exit 1
   fi
   echo "$(digest "$work/$name") $name" >>"$actual"

@@ -37,7 +37,7 @@ TEST(SpillingConvert, OutputIsByteIdenticalWithATinyMemoryLimit) {
     const std::string stats = dir.file("stats.json");
     std::vector<std::string> args = {kSample,          out,   "--levels", "8",
                                      "--memory-limit", "1K",  "--tmpdir", spill.path(),
-                                     "--stats-json",   stats, "-q"};
+                                     "--stats-json",   stats, "-q",       "-f"};
     args.insert(args.end(), extra.begin(), extra.end());
     r = testing::runApp(kConvert, args);
     ASSERT_EQ(r.exitCode, 0) << r.err;
@@ -48,7 +48,8 @@ TEST(SpillingConvert, OutputIsByteIdenticalWithATinyMemoryLimit) {
     EXPECT_TRUE(testing::listDir(spill.path()).empty());
   }
   const std::string stats = dir.file("plain.json");
-  r = testing::runApp(kConvert, {kSample, plain, "--levels", "6", "--stats-json", stats, "-q"});
+  r = testing::runApp(kConvert,
+                      {kSample, plain, "--levels", "6", "--stats-json", stats, "-q", "-f"});
   ASSERT_EQ(r.exitCode, 0) << r.err;
   EXPECT_EQ(jsonNumber(testing::readBytes(stats), "spill_runs"), 0u);
 }
@@ -77,7 +78,7 @@ TEST(SpillingConvert, LossyAndVdbOutputsAreByteIdenticalWithATinyMemoryLimit) {
   r = testing::runApp(kConvert, {vdb, fromVdb, "-q"});
   ASSERT_EQ(r.exitCode, 0) << r.err;
   r = testing::runApp(kConvert, {vdb, fromVdbTiny, "--memory-limit", "1K", "--tmpdir", spill.path(),
-                                 "--stats-json", stats, "-q"});
+                                 "--stats-json", stats, "-q", "-f"});
   ASSERT_EQ(r.exitCode, 0) << r.err;
   EXPECT_GT(jsonNumber(testing::readBytes(stats), "spill_bytes"), 0u);
   EXPECT_EQ(testing::readBytes(fromVdbTiny), testing::readBytes(fromVdb));
@@ -99,7 +100,7 @@ TEST(SpillingConvert, ABadMemoryLimitIsAUsageError) {
   for (const char* good : {"100K", "512m", "4G", "123456"}) {
     SCOPED_TRACE(good);
     testing::AppRun r = testing::runApp(kConvert, {kSample, out, "--levels", "6", "--memory-limit",
-                                                   good, "--tmpdir", dir.path(), "-q"});
+                                                   good, "--tmpdir", dir.path(), "-q", "-f"});
     EXPECT_EQ(r.exitCode, 0) << r.err;
   }
 }

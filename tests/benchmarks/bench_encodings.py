@@ -88,7 +88,7 @@ def encode_all(tools, src, tmp, stem, extra=(), memory_limit=None, encodings=ENC
     encodings = ["svdag"] + [e for e in encodings if e != "svdag"]
     for enc in encodings:
         out = os.path.join(tmp, f"{stem}-{enc}.lsvdag")
-        cmd = [tools.convert, "-q", src, out, "--encoding", enc] + list(extra)
+        cmd = [tools.convert, "-q", "-f", src, out, "--encoding", enc] + list(extra)
         if memory_limit:
             cmd += ["--memory-limit", memory_limit]
         _, wall, rss = run(cmd, timed=True)
@@ -144,9 +144,9 @@ def main():
             svdag = os.path.join(tmp, f"{model}.svdag")
             subprocess.run(["zstd", "-q", "-d", "-f", z, "-o", svdag], check=True)
             base = os.path.join(tmp, f"{model}-base.lsvdag")
-            _, build_wall, _ = run([tools.convert, "-q", svdag, base], timed=True)
+            _, build_wall, _ = run([tools.convert, "-q", "-f", svdag, base], timed=True)
             lossy = os.path.join(tmp, f"{model}-lossy-base.lsvdag")
-            run([tools.convert, "-q", "--lossy", "--method", "paper", base, lossy], timed=True)
+            run([tools.convert, "-q", "-f", "--lossy", "--method", "paper", base, lossy], timed=True)
             for kind, src in (("lossless", base), ("lossy", lossy)):
                 res, info = encode_all(tools, src, tmp, f"{model}-{kind}")
                 err = float(info["metadata"].get("error", "0"))
@@ -186,9 +186,9 @@ def main():
                 continue
             for L in a.levels:
                 base = os.path.join(tmp, f"{model}-{L}.lsvdag")
-                run([tools.convert, "-q", mesh, base, "--levels", str(L)])
+                run([tools.convert, "-q", "-f", mesh, base, "--levels", str(L)])
                 lossy = os.path.join(tmp, f"{model}-{L}-lossy.lsvdag")
-                run([tools.convert, "-q", "--lossy", "--method", "paper", base, lossy])
+                run([tools.convert, "-q", "-f", "--lossy", "--method", "paper", base, lossy])
                 for kind, src in (("lossless", base), ("lossy", lossy)):
                     j = tools.info_json(src)
                     b = j["bytes_by_encoding"]
@@ -208,7 +208,7 @@ def main():
             mesh = os.path.join(a.data, a.plot_model)
             for L in a.plot_levels:
                 base = os.path.join(tmp, f"plot-{L}.lsvdag")
-                run([tools.convert, "-q", mesh, base, "--levels", str(L), "--memory-limit", a.memory_limit])
+                run([tools.convert, "-q", "-f", mesh, base, "--levels", str(L), "--memory-limit", a.memory_limit])
                 res, _ = encode_all(tools, base, tmp, f"plot-{L}", memory_limit=a.memory_limit,
                                     encodings=a.plot_encodings)
                 print(f"| {L} | " + " | ".join(f"{res[e][0]:,}" for e in ENCODINGS) + " | " +

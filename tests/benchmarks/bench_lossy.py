@@ -102,7 +102,7 @@ def run_convert(convert, args, workdir):
     stats = os.path.join(workdir, "stats.json")
     if os.path.exists(stats):
         os.remove(stats)
-    cmd = ["/usr/bin/time", "-v", convert] + [str(a) for a in args] + ["-q", "--stats-json", stats]
+    cmd = ["/usr/bin/time", "-v", convert] + [str(a) for a in args] + ["-q", "-f", "--stats-json", stats]
     p = subprocess.run(cmd, capture_output=True, text=True)
     if p.returncode != 0:
         sys.exit(f"error: command failed (exit {p.returncode}): {' '.join(cmd)}\n{p.stderr}")

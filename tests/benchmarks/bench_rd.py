@@ -290,7 +290,7 @@ def section_bytes(tools, data, work, threads, rows, png, encodings=BYTE_ENCODING
                 out = os.path.join(work, "out.lsvdag")
                 cmd = [base, out, "--lossy", "-j", threads, "--max-bytes", budget, "--encoding", enc]
                 p = subprocess.run([tools["convert"]] + [str(c) for c in cmd] +
-                                   ["-q", "--stats-json", os.path.join(work, "s.json")],
+                                   ["-q", "-f", "--stats-json", os.path.join(work, "s.json")],
                                    capture_output=True, text=True)
                 if p.returncode != 0:
                     print(f"| {m} | {enc} | {full:,} | {budget:,} | {frac:.2f} | not reached | | | | |")

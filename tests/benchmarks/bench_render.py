@@ -53,9 +53,9 @@ def make_inputs(convert, mesh, level, threads, folder):
     lossless = os.path.join(folder, f"{stem}{level}.lsvdag")
     lossy = os.path.join(folder, f"{stem}{level}-lossy.lsvdag")
     if not os.path.isfile(lossless):
-        run([convert, mesh, lossless, "--levels", level, "-j", threads, "-q"])
+        run([convert, mesh, lossless, "--levels", level, "-j", threads, "-q", "-f"])
     if not os.path.isfile(lossy):
-        run([convert, lossless, lossy, "--lossy", "-j", threads, "-q"])
+        run([convert, lossless, lossy, "--lossy", "-j", threads, "-q", "-f"])
     return lossless, lossy
 
 

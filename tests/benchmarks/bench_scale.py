@@ -102,7 +102,7 @@ def run_one(convert, model, level, mode, a, work):
         args += ["-j", str(a.threads)]
     if mode == "lossy":
         args += ["--lossy", "--method", a.lossy_method]
-    cmd = ["/usr/bin/time", "-v", convert] + args + ["-q", "--stats-json", stats]
+    cmd = ["/usr/bin/time", "-v", convert] + args + ["-q", "-f", "--stats-json", stats]
     p = subprocess.run(cmd, capture_output=True, text=True)
     if p.returncode != 0:
         if os.path.exists(out):

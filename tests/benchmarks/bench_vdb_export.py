@@ -51,13 +51,13 @@ def main():
         for model in a.models:
             for level in a.levels:
                 lsv = os.path.join(work, "scene.lsvdag")
-                run([convert, os.path.join(a.data, model), lsv, "--levels", str(level), "--quiet"])
+                run([convert, os.path.join(a.data, model), lsv, "--levels", str(level), "--quiet", "-f"])
                 for grid in ["mask", "bool"]:
                     vdb = os.path.join(work, f"scene-{grid}.vdb")
                     stats = os.path.join(work, "stats.json")
                     best, rss = None, 0
                     for _ in range(a.repeat):
-                        rss = max(rss, run([convert, lsv, vdb, "--vdb-type", grid, "--quiet",
+                        rss = max(rss, run([convert, lsv, vdb, "--vdb-type", grid, "--quiet", "-f",
                                             "--stats-json", stats]))
                         with open(stats) as f:
                             s = json.load(f)

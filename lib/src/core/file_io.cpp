@@ -1,8 +1,13 @@
 #include "core/file_io.h"
 
+#include <dirent.h>
 #include <fcntl.h>
+#include <signal.h>
 #include <sys/stat.h>
 #include <unistd.h>
+
+#include <climits>
+#include <cstdlib>
 
 #include <algorithm>
 #include <atomic>
@@ -47,6 +52,57 @@ std::atomic<unsigned> tempCounter{0};
 }  // namespace
 
 std::string systemErrorText(int err) { return std::generic_category().message(err); }
+
+namespace {
+
+std::string hostTag() {
+  char name[256] = {};
+  if (::gethostname(name, sizeof(name) - 1) != 0 || name[0] == '\0') return "host";
+  std::string tag;
+  for (const char* c = name; *c != '\0' && tag.size() < 64; ++c) {
+    const bool keep = (*c >= 'a' && *c <= 'z') || (*c >= 'A' && *c <= 'Z') ||
+                      (*c >= '0' && *c <= '9') || *c == '.' || *c == '-';
+    tag += keep ? *c : '_';
+  }
+  return tag;
+}
+
+}  // namespace
+
+std::string processTag() { return hostTag() + "-" + std::to_string(::getpid()); }
+
+size_t removeStaleFiles(const std::string& dir, const std::string& prefix) {
+  const std::string host = hostTag();
+  const std::string folder = dir.empty() ? "." : dir;
+  DIR* d = ::opendir(folder.c_str());
+  if (d == nullptr) return 0;
+  std::vector<std::string> stale;
+  while (const dirent* e = ::readdir(d)) {
+    const std::string name = e->d_name;
+    if (name.size() <= prefix.size() || name.compare(0, prefix.size(), prefix) != 0) continue;
+    // HOST-PID-SUFFIX, read from the right (HOST may hold '-').
+    const std::string rest = name.substr(prefix.size());
+    const size_t suffixDash = rest.rfind('-');
+    if (suffixDash == std::string::npos || suffixDash == 0) continue;
+    const size_t pidDash = rest.rfind('-', suffixDash - 1);
+    if (pidDash == std::string::npos || rest.substr(0, pidDash) != host) continue;
+    const std::string pidText = rest.substr(pidDash + 1, suffixDash - pidDash - 1);
+    if (pidText.empty() || pidText.size() > 9 ||
+        pidText.find_first_not_of("0123456789") != std::string::npos) {
+      continue;
+    }
+    const long pid = std::strtol(pidText.c_str(), nullptr, 10);
+    if (pid <= 0 || pid == ::getpid()) continue;
+    if (::kill(static_cast<pid_t>(pid), 0) == 0 || errno != ESRCH) continue;  // still runs
+    stale.push_back(name);
+  }
+  ::closedir(d);
+  size_t removed = 0;
+  for (const std::string& name : stale) {
+    if (::unlink((folder + "/" + name).c_str()) == 0) ++removed;
+  }
+  return removed;
+}
 
 Result<int> openRegularFile(const std::string& path, uint64_t* size) {
   const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
@@ -126,16 +182,37 @@ Status replaceFileAtomically(
     const std::string& path,
     const std::function<Status(int fd, const std::string& tempPath)>& fill) {
   if (path.empty()) return ioError("cannot write a file with an empty path");
-  const size_t slash = path.find_last_of('/');
-  const std::string dir = slash == std::string::npos ? "" : path.substr(0, slash + 1);
-  const std::string base = slash == std::string::npos ? path : path.substr(slash + 1);
+  // A link is followed: the file it names is replaced, beside itself.
+  std::string target = path;
+  mode_t keepMode = 0;
+  bool keep = false;
+  struct stat st;
+  if (::lstat(path.c_str(), &st) == 0 && S_ISLNK(st.st_mode)) {
+    char* resolved = ::realpath(path.c_str(), nullptr);
+    if (resolved == nullptr) {
+      return ioError(path + ": a symbolic link to " +
+                     (errno == ENOENT ? std::string("nothing") : systemErrorText(errno)) +
+                     " (the output is written to the file a link names)");
+    }
+    target = resolved;
+    std::free(resolved);
+  }
+  if (::stat(target.c_str(), &st) == 0 && S_ISREG(st.st_mode)) {
+    keep = true;
+    keepMode = st.st_mode & 07777;
+  }
+  const size_t slash = target.find_last_of('/');
+  const std::string dir = slash == std::string::npos ? "" : target.substr(0, slash + 1);
+  const std::string base = slash == std::string::npos ? target : target.substr(slash + 1);
   if (base.empty() || base == "." || base == "..") return ioError(path + ": is a directory");
 
+  const std::string prefix = "." + base + ".tmp-";
+  removeStaleFiles(dir, prefix);
+  const std::string tag = processTag();
   int fd = -1;
   std::string temp;
   for (int attempt = 0; attempt < 100 && fd < 0; ++attempt) {
-    temp = dir + "." + base + ".tmp-" + std::to_string(::getpid()) + "-" +
-           std::to_string(tempCounter.fetch_add(1));
+    temp = dir + prefix + tag + "-" + std::to_string(tempCounter.fetch_add(1));
     fd = ::open(temp.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0666);
     if (fd < 0 && errno != EEXIST) {
       return ioError(path + ": cannot create a temporary file in " +
@@ -145,6 +222,10 @@ Status replaceFileAtomically(
   }
   if (fd < 0) return ioError(path + ": cannot create a temporary file (all names taken)");
   TempFile tmp(temp, fd);
+  if (keep && ::fchmod(tmp.fd(), keepMode) != 0) {
+    return ioError(path +
+                   ": cannot give the new file the mode of the old: " + systemErrorText(errno));
+  }
 
   LSVDAG_RETURN_IF_ERROR(fill(tmp.fd(), tmp.path()));
   if (::fsync(tmp.fd()) != 0 && errno != EINVAL && errno != EROFS) {
@@ -153,7 +234,7 @@ Status replaceFileAtomically(
   if (const int err = tmp.close(); err != 0) {
     return ioError(path + ": closing the temporary file failed: " + systemErrorText(err));
   }
-  if (::rename(tmp.path().c_str(), path.c_str()) != 0) {
+  if (::rename(tmp.path().c_str(), target.c_str()) != 0) {
     return ioError(path +
                    ": cannot rename the temporary file into place: " + systemErrorText(errno));
   }

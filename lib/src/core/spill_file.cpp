@@ -16,6 +16,10 @@ namespace {
 // Spill files are written once and read back soon: favour speed.
 constexpr int kSpillZstdLevel = 1;
 
+// lsvdag-spill-HOST-PID-XXXXXX (processTag()): a later run removes those of
+// processes that are gone.
+constexpr const char* kSpillPrefix = "lsvdag-spill-";
+
 struct CCtxDeleter {
   void operator()(ZSTD_CCtx* c) const { ZSTD_freeCCtx(c); }
 };
@@ -36,6 +40,7 @@ std::string spillDirectory(const std::string& dir) {
 }
 
 Status probeSpillDirectory(const std::string& dir) {
+  removeStaleFiles(dir, kSpillPrefix);
   SpillWriter w;
   return w.open(dir, nullptr);  // the unfinished file is removed with `w`
 }
@@ -99,7 +104,7 @@ SpillWriter& SpillWriter::operator=(SpillWriter&&) noexcept = default;
 
 Status SpillWriter::open(const std::string& dir, SpillCounters* counters) {
   impl_ = std::make_unique<Impl>();
-  std::string pattern = inDir(dir) + "lsvdag-spill-XXXXXX";
+  std::string pattern = inDir(dir) + kSpillPrefix + processTag() + "-XXXXXX";
   const int fd = ::mkstemp(pattern.data());
   if (fd < 0) {
     const int err = errno;
