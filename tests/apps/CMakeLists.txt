@@ -45,6 +45,18 @@ target_compile_definitions(lsvdag_faults_cli_tests PRIVATE
 add_dependencies(lsvdag_faults_cli_tests lsvdag-convert)
 gtest_discover_tests(lsvdag_faults_cli_tests TEST_PREFIX "apps." DISCOVERY_TIMEOUT 60)
 
+# The tools on hostile inputs (tests/data/hostile).
+add_executable(lsvdag_hostile_cli_tests hostile_test.cpp)
+target_link_libraries(lsvdag_hostile_cli_tests PRIVATE lsvdag_test_support GTest::gtest_main
+                      $<BUILD_INTERFACE:lsvdag_warnings>)
+target_compile_definitions(lsvdag_hostile_cli_tests PRIVATE
+                           LSVDAG_CONVERT_EXE="$<TARGET_FILE:lsvdag-convert>"
+                           LSVDAG_RENDER_EXE="$<TARGET_FILE:lsvdag-render>"
+                           LSVDAG_HOSTILE_DIR="${PROJECT_SOURCE_DIR}/tests/data/hostile"
+                           LSVDAG_SAMPLE_MESH="${PROJECT_SOURCE_DIR}/tests/data/sample-knot.drc")
+add_dependencies(lsvdag_hostile_cli_tests lsvdag-convert lsvdag-render)
+gtest_discover_tests(lsvdag_hostile_cli_tests TEST_PREFIX "apps." DISCOVERY_TIMEOUT 60)
+
 find_package(PNG REQUIRED)
 add_executable(lsvdag_render_cli_tests render_test.cpp)
 target_link_libraries(lsvdag_render_cli_tests PRIVATE lsvdag_test_support PNG::PNG GTest::gtest_main

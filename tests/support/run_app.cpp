@@ -53,7 +53,9 @@ AppRun runApp(const std::string& exe, const std::vector<std::string>& args,
   const char* tmp = std::getenv("TMPDIR");
   const std::string base = std::string(tmp && *tmp ? tmp : "/tmp") + "/lsvdag-app-" +
                            std::to_string(::getpid()) + "-" + std::to_string(counter++);
-  std::string cmd = "exec " + quote(exe);
+  std::string cmd;
+  for (const std::string& e : limits.environment) cmd += "export " + quote(e) + "; ";
+  cmd += "exec " + quote(exe);
   for (const std::string& a : args) cmd += " " + quote(a);
   cmd += " >" + quote(base + ".out") + " 2>" + quote(base + ".err") + " </dev/null";
   // The limits apply to the captured output too (a few lines).

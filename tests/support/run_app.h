@@ -14,8 +14,9 @@ struct AppRun {
 
 /// Limits the run is given by the shell (`ulimit`); 0: none.
 struct RunLimits {
-  uint64_t fileSizeKiB = 0;      // ulimit -f: a bigger file write fails with EFBIG
-  uint64_t addressSpaceKiB = 0;  // ulimit -v: allocations past it fail
+  uint64_t fileSizeKiB = 0;              // ulimit -f: a bigger file write fails with EFBIG
+  uint64_t addressSpaceKiB = 0;          // ulimit -v: allocations past it fail
+  std::vector<std::string> environment;  // "NAME=value" set for the run
 };
 
 /// Runs `exe args...` with no stdin; stdout and stderr are captured.

@@ -5,4 +5,4 @@ target_sources(lsvdag_io_parsers PRIVATE mesh/mesh_text.cpp mesh/obj.cpp mesh/pl
 target_sources(lsvdag_io_module PRIVATE mesh/draco.cpp mesh/read_mesh.cpp paper_compact_decode.cpp
                                         paper_compact_encode.cpp
                                         paper_tool.cpp scene_io.cpp svdag_io.cpp
-                                        vdb/vdb_export.cpp vdb/vdb_import.cpp)
+                                        vdb/trial_read.cpp vdb/vdb_export.cpp vdb/vdb_import.cpp)

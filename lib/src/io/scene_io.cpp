@@ -114,6 +114,8 @@ Status readVdbScene(const std::string& path, const SceneOptions& o, Scene& scene
   vo.voxels = o.voxels;
   vo.threshold = o.threshold;
   vo.minLevels = o.levels;
+  vo.readMemoryLimit = o.build.memoryLimit;
+  vo.progress = o.build.progress;
   LSVDAG_ASSIGN_OR_RETURN(VdbImport vdb, openVdb(path, vo));
   const auto read = Clock::now();
   LSVDAG_ASSIGN_OR_RETURN(BuildResult built, build(path, *vdb.source, o));

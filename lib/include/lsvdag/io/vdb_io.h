@@ -52,6 +52,7 @@
 #include "lsvdag/build.h"
 #include "lsvdag/dag.h"
 #include "lsvdag/format.h"
+#include "lsvdag/progress.h"
 #include "lsvdag/status.h"
 
 namespace lsvdag::io {
@@ -88,6 +89,24 @@ struct VdbImportOptions {
   std::optional<double> threshold;
   /// Lower bound on the scene's levels L (0: none). Never lowers L.
   int minLevels = 0;
+  /// OpenVDB trusts the bytes inside a grid: a damaged file can make it
+  /// abort, crash, allocate without bound or loop. With `checkedRead`
+  /// (the default), openVdb() first reads the whole grid in a child process
+  /// (fork(); its output closed) limited to `readMemoryLimit` bytes, or 256
+  /// times the file's size when that is less (at least 256 MiB), plus 1 GiB
+  /// of address space for code and thread stacks, and to
+  /// `readSeconds` of wall-clock time; only when that read succeeds does
+  /// this process read the grid. The cost is a second read of the grid.
+  /// Fork from a process whose other threads hold no OpenVDB locks (the
+  /// apps read their inputs first). Used by openVdb() only.
+  bool checkedRead = true;
+  /// 0: half of the physical memory.
+  uint64_t readMemoryLimit = 0;
+  /// 0: 60 s plus 1 s per 16 MiB of the file.
+  double readSeconds = 0;
+  /// Polled about ten times a second during the checked read (phase
+  /// "read"); false cancels it (kCancelled).
+  ProgressCallback progress;
 };
 
 struct VdbImport {
@@ -127,7 +146,9 @@ LSVDAG_API Result<std::vector<std::string>> listVdbGrids(const std::string& path
 /// that is not finite or given for a non-scalar grid or outside active mode,
 /// surface/interior mode on a non-scalar grid, or minLevels < 0; kOutOfRange
 /// when the selected voxels (or minLevels) need more than kMaxLevels levels.
-/// Every message names the path and the grid.
+/// Every message names the path and the grid. With `checkedRead`, a grid
+/// that OpenVDB's reader cannot read within the limits (it throws, crashes,
+/// needs more memory or time) is kInvalidInput saying so.
 LSVDAG_API Result<VdbImport> openVdb(const std::string& path, const VdbImportOptions& options = {});
 
 /// Whether `path` ends in ".vdb" (case-insensitive).

@@ -7,6 +7,8 @@
 // are instantiated here and in vdb_export.cpp only.
 #include <openvdb/io/File.h>
 #include <openvdb/openvdb.h>
+#include <sys/stat.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <array>
@@ -24,6 +26,7 @@
 #include "io/vdb/mask_blocks.h"
 #include "io/vdb/preparse.h"
 #include "io/vdb/selection.h"
+#include "io/vdb/trial_read.h"
 #include "io/vdb/vdb_source.h"
 #include "io/vdb/vdb_util.h"
 #include "lsvdag/io/vdb_grid.h"
@@ -375,6 +378,25 @@ Result<VdbImport> openVdb(const std::string& path, const VdbImportOptions& optio
     name = options.grid;
   }
   const std::string context = path + ": grid " + detail::quoted(name);
+  if (options.checkedRead) {
+    detail::TrialReadLimits limits;
+    uint64_t memory = options.readMemoryLimit;
+    if (memory == 0) {
+      const long pages = ::sysconf(_SC_PHYS_PAGES), page = ::sysconf(_SC_PAGESIZE);
+      memory = pages > 0 && page > 0 ? uint64_t(pages) * uint64_t(page) / 2 : 0;
+    }
+    struct stat st;
+    const double fileBytes = ::stat(path.c_str(), &st) == 0 ? double(st.st_size) : 0.0;
+    // A grid takes a few times its file's bytes in memory; a damaged length
+    // field asks for gigabytes at once.
+    const uint64_t bound = std::max<uint64_t>(uint64_t{256} << 20, uint64_t(fileBytes) * 256);
+    if (memory == 0 || memory > bound) memory = bound;
+    limits.addressSpace = memory + (uint64_t{1} << 30);
+    limits.seconds =
+        options.readSeconds > 0 ? options.readSeconds : 60.0 + fileBytes / double(16 << 20);
+    limits.progress = options.progress;
+    LSVDAG_RETURN_IF_ERROR(detail::trialReadVdbGrid(path, name, limits));
+  }
   openvdb::GridBase::Ptr grid;
   try {
     grid = opened.file->readGrid(name);

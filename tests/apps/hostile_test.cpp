@@ -1,0 +1,100 @@
+// The tools on hostile inputs (tests/data/hostile/README.md says what each
+// file is): a clear error (exit 1) in bounded time and memory, never a crash,
+// a hang or unbounded growth; and .vdb files damaged the same way, byte by
+// byte.
+#include <gtest/gtest.h>
+
+#include <chrono>
+#include <cstdlib>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "support/run_app.h"
+#include "support/test_support.h"
+
+namespace lsvdag::testing {
+namespace {
+
+const std::string kConvert = LSVDAG_CONVERT_EXE;
+const std::string kHostile = LSVDAG_HOSTILE_DIR;
+const std::string kSample = LSVDAG_SAMPLE_MESH;
+
+bool has(const std::string& s, const std::string& part) {
+  return s.find(part) != std::string::npos;
+}
+
+// Under AddressSanitizer the reader's memory limit cannot be set (its shadow
+// memory needs the address space): the sanitizer's allocator refuses large
+// requests instead, as an ordinary allocation failure.
+RunLimits sanitizerFriendly() {
+  RunLimits l;
+  const char* asan = std::getenv("ASAN_OPTIONS");
+  l.environment.push_back(std::string("ASAN_OPTIONS=") + (asan ? std::string(asan) + ":" : "") +
+                          "allocator_may_return_null=1:max_allocation_size_mb=2048");
+  return l;
+}
+
+double secondsSince(std::chrono::steady_clock::time_point t) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count();
+}
+
+TEST(Hostile, DamagedVdbFilesAreClearErrors) {
+  struct Case {
+    const char* file;
+    const char* grid;
+  } cases[] = {{"sphere-flip-huge-alloc.vdb", "ls"},
+               {"sphere-flip-assert.vdb", "ls"},
+               {"sphere-segv.vdb", "ls"},
+               {"blosc-huge-alloc.vdb", "voxels"}};
+  for (const Case& c : cases) {
+    SCOPED_TRACE(c.file);
+    TempDir dir;
+    const std::string out = dir.file("o.lsvdag");
+    const auto start = std::chrono::steady_clock::now();
+    AppRun r = runApp(kConvert, {kHostile + "/" + c.file, out, "-q"}, sanitizerFriendly());
+    EXPECT_EQ(r.exitCode, 1) << r.err;
+    EXPECT_TRUE(has(r.err, std::string(c.file) + ": grid \"" + c.grid + "\": ")) << r.err;
+    EXPECT_LT(secondsSince(start), 30.0);
+    EXPECT_TRUE(listDir(dir.path()).empty());
+  }
+}
+
+// Every one of a seeded set of single-byte changes of a valid .vdb file is
+// read or refused with exit 0 or 1, and a refusal names the file.
+TEST(Hostile, EveryChangedByteOfAVdbFileIsReadOrRefused) {
+  TempDir dir;
+  const std::string valid = dir.file("valid.vdb");
+  ASSERT_EQ(runApp(kConvert, {kSample, valid, "--levels", "6", "-q"}).exitCode, 0);
+  std::vector<std::string> sources = {readBytes(valid), readBytes(kHostile + "/sphere-segv.vdb")};
+  std::mt19937_64 rng(15);
+  int refused = 0, read = 0;
+  for (size_t s = 0; s < sources.size(); ++s) {
+    const std::string& bytes = sources[s];
+    ASSERT_GT(bytes.size(), 1000u);
+    for (int k = 0; k < 24; ++k) {
+      std::string damaged = bytes;
+      const size_t at = rng() % damaged.size();
+      damaged[at] = static_cast<char>(damaged[at] ^ static_cast<char>(1 + rng() % 255));
+      const std::string in = dir.write("damaged.vdb", damaged);
+      const std::string out = dir.file("o.lsvdag");
+      const auto start = std::chrono::steady_clock::now();
+      AppRun r = runApp(kConvert, {in, out, "-q", "-f"}, sanitizerFriendly());
+      SCOPED_TRACE("source " + std::to_string(s) + ", byte " + std::to_string(at));
+      EXPECT_TRUE(r.exitCode == 0 || r.exitCode == 1) << r.exitCode << " " << r.err;
+      if (r.exitCode == 1) {
+        EXPECT_TRUE(has(r.err, in + ": ")) << r.err;
+        EXPECT_FALSE(fileExists(out));
+        ++refused;
+      } else {
+        ++read;
+      }
+      EXPECT_LT(secondsSince(start), 30.0);
+      std::remove(out.c_str());
+    }
+  }
+  EXPECT_GT(refused, 0);
+}
+
+}  // namespace
+}  // namespace lsvdag::testing
