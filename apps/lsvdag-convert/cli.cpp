@@ -152,7 +152,7 @@ int parseCommandLine(int argc, char** argv, Options& o) {
       "OpenVDB\n"
       "grids (.vdb), the paper tool's .svdag, .esvdag and .ssvdag files, and .lsvdag. Outputs: "
       ".lsvdag\n"
-      "(lossless sparse voxel DAG), .vdb (a MaskGrid, or --vdb-type bool), .svdag, .esvdag and\n"
+      "(lossless sparse voxel DAG), .vdb (a BoolGrid, or --vdb-type mask), .svdag, .esvdag and\n"
       ".ssvdag.\n"
       "Meshes are voxelized conservatively: a voxel is set iff the closed triangle overlaps the\n"
       "closed voxel box. By default the scene cube is centred on the mesh's bounding box with\n"
@@ -167,7 +167,10 @@ int parseCommandLine(int argc, char** argv, Options& o) {
                  "Worker threads (default: all cores); output is identical for any count")
       ->check(CLI::NonNegativeNumber);
   app.add_option("--vdb-type", o.vdbType,
-                 ".vdb output: mask (MaskGrid, default) or bool (BoolGrid)")
+                 ".vdb output: bool (BoolGrid, default; every OpenVDB reader opens it) or mask "
+                 "(MaskGrid: about half the memory and file, but Debian's pyopenvdb and other "
+                 "readers built without it cannot open it). The grid's class is fog volume "
+                 "(1 inside, 0 outside)")
       ->check(CLI::IsMember({"mask", "bool"}));
   app.add_option("--lod", o.lod,
                  "Coarsen to level of detail H before writing: each 2^H cube becomes one voxel")

@@ -17,7 +17,7 @@ struct Options {
   int threads = 0, lod = 0;
   bool quiet = false, zstd = false;
   bool force = false;  // replace an existing output (and --stats-json)
-  std::string vdbType = "mask";
+  std::string vdbType = "bool";
   std::string encodingName = "svdag";
   NodeEncoding encoding = NodeEncoding::kSvdag;
   bool lossy = false;

@@ -88,7 +88,7 @@ void recordLossy(const LossyOptions& lo, const LossyStats& stats, Metadata& meta
 }
 
 // Writes `dag` (taken over: a compact encoding frees it while encoding).
-Status save(const Options& o, Dag&& dag, const Metadata& meta) {
+Status save(const Options& o, Dag&& dag, const Metadata& meta, app::ProgressBar& bar) {
   switch (o.outFormat) {
     case io::SceneFormat::kLsvdag: {
       WriteOptions w;
@@ -102,6 +102,8 @@ Status save(const Options& o, Dag&& dag, const Metadata& meta) {
       v.type = o.vdbType == "bool" ? io::VdbGridType::kBool : io::VdbGridType::kMask;
       v.lod = o.lod;
       v.metadata = meta;
+      v.memoryLimit = app::remainingBudget(o.in.memoryLimitBytes);
+      v.progress = bar.callback();
       return io::writeVdb(o.output, dag, v);
     }
     case io::SceneFormat::kSvdag:
@@ -182,7 +184,7 @@ Result<Run> run(Options& o, app::ProgressBar& bar) {
   for (int h = 0; h <= dag.levels; ++h) r.written.nodesPerHeight.push_back(dag.nodeCount(h));
   r.written.sizes = dagSizes(dag);
   bar.update(Progress{"write", 0, 0});
-  Status written = save(o, std::move(dag), r.meta);
+  Status written = save(o, std::move(dag), r.meta, bar);
   bar.finish();
   if (!written.isOk()) return withPath(o.output, written);
   const auto t2 = Clock::now();

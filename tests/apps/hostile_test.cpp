@@ -96,5 +96,28 @@ TEST(Hostile, EveryChangedByteOfAVdbFileIsReadOrRefused) {
   EXPECT_GT(refused, 0);
 }
 
+// A valid file whose expanded scene is about 10^16 voxels: the .vdb export
+// is refused at once with the figure and the coarsest level of detail that
+// fits, instead of growing until the kernel ends it.
+TEST(Hostile, AnExportThatCannotFitIsRefusedUpFront) {
+  TempDir dir;
+  const std::string out = dir.file("o.vdb");
+  const auto start = std::chrono::steady_clock::now();
+  AppRun r = runApp(kConvert,
+                    {kHostile + "/lattice-L20-valid.lsvdag", out, "--memory-limit", "256M", "-q"});
+  EXPECT_EQ(r.exitCode, 1) << r.err;
+  EXPECT_TRUE(has(r.err, "o.vdb: cannot export: the OpenVDB grid would take about ")) << r.err;
+  EXPECT_TRUE(has(r.err, "e+15 leaves of 8^3 voxels")) << r.err;
+  EXPECT_TRUE(has(r.err, "a coarser level of detail fits (--lod ")) << r.err;
+  EXPECT_LT(secondsSince(start), 10.0);
+  EXPECT_TRUE(listDir(dir.path()).empty());
+  // The suggested level of detail does fit.
+  const size_t at = r.err.find("--lod ") + 6;
+  const std::string lod = r.err.substr(at, r.err.find(')', at) - at);
+  r = runApp(kConvert, {kHostile + "/lattice-L20-valid.lsvdag", out, "--memory-limit", "256M",
+                        "--lod", lod, "-q"});
+  EXPECT_EQ(r.exitCode, 0) << r.err;
+}
+
 }  // namespace
 }  // namespace lsvdag::testing

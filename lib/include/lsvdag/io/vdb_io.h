@@ -160,7 +160,9 @@ enum class VdbGridType {
 };
 
 struct VdbExportOptions {
-  VdbGridType type = VdbGridType::kMask;
+  /// BoolGrid by default: every OpenVDB reader opens it (Debian's pyopenvdb,
+  /// for one, cannot read a MaskGrid, which is about half the memory).
+  VdbGridType type = VdbGridType::kBool;
   std::string gridName = "voxels";
   /// Export height-`lod` voxels: each node of that height becomes one voxel
   /// of size voxelSize * 2^lod (max-pooling). 0 exports the voxels themselves.
@@ -172,7 +174,21 @@ struct VdbExportOptions {
   /// entry is also stored as grid metadata "lsvdag_<key>": a string, except
   /// "error", stored as a float when it parses as a number.
   Metadata metadata;
+  /// The memory the grid may take; 0: half of the physical memory. OpenVDB
+  /// holds the whole grid in memory, and its size is known before it is
+  /// built (vdbExportBytes()): past the limit the export is refused.
+  uint64_t memoryLimit = 0;
+  /// Called as leaves are made (phase "export", done and total in leaves);
+  /// false cancels (kCancelled).
+  ProgressCallback progress;
 };
+
+/// About how many bytes OpenVDB takes for the grid of `dag` exported at
+/// level of detail `lod`: its leaves (one per occurrence of a node of height
+/// 3 + lod in the expanded scene, counted on the Dag without expanding it)
+/// and the internal nodes above them, at the sizes of `type`'s node types.
+/// A double: the figure of a huge scene passes 2^64.
+LSVDAG_API double vdbExportBytes(const Dag& dag, VdbGridType type, int lod = 0);
 
 /// Writes `dag` as a one-grid OpenVDB file: to a temporary file next to
 /// `path`, then renamed over it, so a failure leaves no partial file. The

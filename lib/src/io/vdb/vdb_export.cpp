@@ -6,10 +6,12 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cctype>
 #include <cerrno>
 #include <cmath>
 #include <cstdint>
+#include <cstdio>
 #include <cstdlib>
 #include <exception>
 #include <memory>
@@ -89,8 +91,62 @@ ExportPlacement exportPlacement(const GridTransform& t, const Metadata& meta, bo
   return p;
 }
 
+// Occurrences in the expanded scene of the nodes of each height h in
+// [3, levels] (index h), counted top-down over the Dag's pointers.
+std::vector<double> occurrencesPerHeight(const Dag& dag) {
+  std::vector<double> perHeight(static_cast<size_t>(dag.levels) + 1, 0.0);
+  if (dag.empty() || dag.levels < 3) return perHeight;
+  std::vector<double> occ(dag.level(dag.levels).nodeCount(), 0.0);
+  if (!occ.empty()) occ[0] = 1.0;
+  perHeight[static_cast<size_t>(dag.levels)] = 1.0;
+  for (int h = dag.levels; h > 3; --h) {
+    const InteriorLevel& lv = dag.level(h);
+    std::vector<double> next(dag.level(h - 1).nodeCount(), 0.0);
+    double sum = 0;
+    for (uint32_t n = 0; n < lv.nodeCount(); ++n) {
+      const int children = __builtin_popcount(lv.masks[n]);
+      for (int c = 0; c < children; ++c)
+        next[lv.children[lv.firstChild[n] + uint32_t(c)]] += occ[n];
+      sum += occ[n] * children;
+    }
+    perHeight[static_cast<size_t>(h - 1)] = sum;
+    occ = std::move(next);
+  }
+  return perHeight;
+}
+
 template <typename GridT>
-typename GridT::Ptr buildGrid(const Dag& dag, const int64_t indexOrigin[3]) {
+double gridBytes(const std::vector<double>& occurrences, int lod) {
+  using TreeT = typename GridT::TreeType;
+  using Internal5 = typename TreeT::RootNodeType::ChildNodeType;  // 4096^3 voxels
+  using Internal4 = typename Internal5::ChildNodeType;            // 128^3
+  using LeafT = typename TreeT::LeafNodeType;                     // 8^3
+  constexpr double kAllocation = 16;  // the allocator's bookkeeping per node
+  const int levels = static_cast<int>(occurrences.size()) - 1;
+  // Nodes of height h of the scene at this level of detail (at least one).
+  auto at = [&](int h) {
+    const int k = h + lod;
+    return k > levels ? 1.0 : std::max(1.0, occurrences[static_cast<size_t>(k)]);
+  };
+  if (levels - lod < 0) return 0;
+  return at(3) * (sizeof(LeafT) + kAllocation) + at(7) * (sizeof(Internal4) + kAllocation) +
+         at(12) * (sizeof(Internal5) + kAllocation);
+}
+
+std::string gib(double bytes) {
+  char text[64];
+  if (bytes < double(1 << 30)) {
+    std::snprintf(text, sizeof(text), "%.0f MiB", bytes / double(1 << 20));
+  } else {
+    std::snprintf(text, sizeof(text), bytes < 1e3 * (1 << 30) ? "%.1f GiB" : "%.3g GiB",
+                  bytes / double(1 << 30));
+  }
+  return text;
+}
+
+template <typename GridT>
+typename GridT::Ptr buildGrid(const Dag& dag, const int64_t indexOrigin[3],
+                              const ProgressCallback& progress, bool* cancelled) {
   using TreeT = typename GridT::TreeType;
   using LeafT = typename TreeT::LeafNodeType;
   using MaskT = typename LeafT::NodeMaskType;
@@ -121,7 +177,14 @@ typename GridT::Ptr buildGrid(const Dag& dag, const int64_t indexOrigin[3]) {
   };
 
   // Depth-first over the Dag down to height 3, never below.
+  const uint64_t total = static_cast<uint64_t>(occurrencesPerHeight(dag)[3]);
+  uint64_t done = 0;
   forEachNodeAt(dag, 3, [&](uint32_t node, uint32_t x, uint32_t y, uint32_t z) {
+    if (*cancelled) return;  // the walk cannot stop; what is left is skipped
+    if (progress && ++done % 4096 == 0 && !progress(Progress{"export", done, total, 0})) {
+      *cancelled = true;
+      return;
+    }
     const Coord origin(static_cast<int32_t>(indexOrigin[0] + x),
                        static_cast<int32_t>(indexOrigin[1] + y),
                        static_cast<int32_t>(indexOrigin[2] + z));
@@ -176,13 +239,40 @@ Result<openvdb::GridBase::Ptr> exportGrid(const Dag& dag, const VdbExportOptions
     }
   }
 
+  // OpenVDB holds the whole grid: refuse up front what cannot fit.
+  uint64_t limit = options.memoryLimit;
+  if (limit == 0) {
+    const long pages = ::sysconf(_SC_PHYS_PAGES), page = ::sysconf(_SC_PAGESIZE);
+    limit = pages > 0 && page > 0 ? uint64_t(pages) * uint64_t(page) / 2 : 0;
+  }
+  const double need = vdbExportBytes(dag, options.type, options.lod);
+  if (limit != 0 && need > double(limit)) {
+    int fits = -1;
+    for (int lod = options.lod + 1; lod <= dag.levels && fits < 0; ++lod) {
+      if (vdbExportBytes(dag, options.type, lod) <= double(limit)) fits = lod;
+    }
+    const double leaves =
+        occurrencesPerHeight(dag)[static_cast<size_t>(std::min(dag.levels, 3 + options.lod))];
+    char count[32];
+    std::snprintf(count, sizeof(count), "%.4g", leaves);
+    return outOfRange(
+        "cannot export: the OpenVDB grid would take about " + gib(need) + " (" + count +
+        " leaves of 8^3 voxels), more than the memory limit leaves for it, " + gib(double(limit)) +
+        (fits >= 0 ? "; a coarser level of detail fits (--lod " + std::to_string(fits) + ")"
+                   : std::string()));
+  }
   openvdb::GridBase::Ptr grid;
+  bool cancelled = false;
   try {
     if (options.type == VdbGridType::kBool) {
-      grid = buildGrid<openvdb::BoolGrid>(*src, place.indexOrigin);
+      grid = buildGrid<openvdb::BoolGrid>(*src, place.indexOrigin, options.progress, &cancelled);
     } else {
-      grid = buildGrid<openvdb::MaskGrid>(*src, place.indexOrigin);
+      grid = buildGrid<openvdb::MaskGrid>(*src, place.indexOrigin, options.progress, &cancelled);
     }
+    if (cancelled) return lsvdag::cancelled("the OpenVDB export was cancelled");
+    // Occupancy: 1 (true, active) inside, 0 (the background) outside, as a
+    // fog volume's densities are.
+    grid->setGridClass(openvdb::GRID_FOG_VOLUME);
     openvdb::math::Transform::Ptr xf =
         openvdb::math::Transform::createLinearTransform(transform.voxelSize);
     xf->postTranslate(
@@ -217,6 +307,13 @@ static std::string writeFailureReason(int fd) {
     return "is the disk full?";
   }
   return detail::systemErrorText(errno);
+}
+
+double vdbExportBytes(const Dag& dag, VdbGridType type, int lod) {
+  if (dag.empty() || lod < 0 || lod > dag.levels) return 0;
+  const std::vector<double> occurrences = occurrencesPerHeight(dag);
+  return type == VdbGridType::kBool ? gridBytes<openvdb::BoolGrid>(occurrences, lod)
+                                    : gridBytes<openvdb::MaskGrid>(occurrences, lod);
 }
 
 Status writeVdb(const std::string& path, const Dag& dag, const VdbExportOptions& options) {
