@@ -4,6 +4,8 @@ target_link_libraries(lsvdag_view_tests PRIVATE lsvdag_test_support lsvdag_forma
                       lsvdag::lsvdag GTest::gtest_main
                       $<BUILD_INTERFACE:lsvdag_warnings>)
 target_include_directories(lsvdag_view_tests PRIVATE ${PROJECT_SOURCE_DIR}/lib/src)
+target_compile_definitions(lsvdag_view_tests PRIVATE
+                           LSVDAG_HOSTILE_DIR="${PROJECT_SOURCE_DIR}/tests/data/hostile")
 gtest_discover_tests(lsvdag_view_tests TEST_PREFIX "view." DISCOVERY_TIMEOUT 60)
 
 # lsvdag::reader alone links: the view does not need the format's write side.

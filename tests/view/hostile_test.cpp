@@ -329,3 +329,75 @@ TEST_F(Hostile, DamagedHeaderGridOrLevelsFailAtOpen) {
 
 }  // namespace
 }  // namespace lsvdag
+
+namespace lsvdag {
+namespace {
+
+// Rays from outside the scene's cube towards points inside it.
+std::vector<Ray> raysInto(const DagView& view, int count) {
+  const double side = static_cast<double>(uint64_t{1} << view.levels());
+  std::vector<Ray> rays;
+  testing::Rng rng(7);
+  for (int i = 0; i < count; ++i) {
+    Ray r;
+    r.origin = {-0.25 * side, 1.1 * side, -0.5 * side};
+    const double to[3] = {side * (rng.below(1000) + 0.5) / 1000.0,
+                          side * (rng.below(1000) + 0.5) / 1000.0,
+                          side * (rng.below(1000) + 0.5) / 1000.0};
+    for (int a = 0; a < 3; ++a) r.direction[static_cast<size_t>(a)] = to[a] - r.origin[a];
+    rays.push_back(r);
+  }
+  return rays;
+}
+
+// A leaf word of zero (a leaf without voxels) is in no valid file: a ray
+// that meets one stops there, marked corrupt, instead of searching a scene
+// that such leaves have hollowed out (an hour of rendering for one picture).
+TEST(HostileNodes, ARayThatMeetsAnEmptyLeafStopsAsCorrupt) {
+  auto hollow = DagView::openFile(LSVDAG_HOSTILE_DIR "/hollow-L20-zero-leaf.lsvdag");
+  ASSERT_TRUE(hollow) << hollow.status().toString();
+  auto valid = DagView::openFile(LSVDAG_HOSTILE_DIR "/lattice-L20-valid.lsvdag");
+  ASSERT_TRUE(valid) << valid.status().toString();
+  const std::vector<Ray> rays = raysInto(*hollow, 256);
+  std::vector<RayHit> hits(rays.size()), validHits(rays.size());
+  hollow->castRays(rays.data(), rays.size(), hits.data());
+  valid->castRays(rays.data(), rays.size(), validHits.data());
+  int corrupt = 0, hit = 0;
+  for (size_t i = 0; i < rays.size(); ++i) {
+    EXPECT_FALSE(validHits[i].corrupt);
+    hit += validHits[i].hit ? 1 : 0;
+    if (hits[i].corrupt) {
+      EXPECT_FALSE(hits[i].hit);
+      ++corrupt;
+    }
+  }
+  EXPECT_GT(hit, 0);
+  EXPECT_GT(corrupt, 0);
+}
+
+// An interior node without children (mask 0) is corrupt wherever a ray meets it.
+TEST(HostileNodes, ARayThatMeetsAChildlessNodeStopsAsCorrupt) {
+  auto encoded = encodeFile(testing::handDag(), {});
+  ASSERT_TRUE(encoded) << encoded.status().toString();
+  std::vector<uint8_t> bytes = *encoded;
+  auto info = decodeFileInfo(bytes.data(), bytes.size());
+  ASSERT_TRUE(info);
+  uint64_t nodeAt = 0;
+  for (const auto& s : info->sections) {
+    if (s.tag == "NODE") nodeAt = s.offset;
+  }
+  ASSERT_NE(nodeAt, 0u);
+  // Word 0 is the root's header: its child mask in the low byte.
+  bytes[nodeAt] = 0;
+  auto view = DagView::fromEncoded(bytes, {}, "childless.lsvdag");
+  ASSERT_TRUE(view) << view.status().toString();
+  const std::vector<Ray> rays = raysInto(*view, 16);
+  for (const Ray& r : rays) {
+    const RayHit h = view->castRay(r);
+    EXPECT_TRUE(h.corrupt);
+    EXPECT_FALSE(h.hit);
+  }
+}
+
+}  // namespace
+}  // namespace lsvdag

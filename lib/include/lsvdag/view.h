@@ -47,6 +47,12 @@ struct RayHit {
   /// Outward normal of the face the ray entered through: one axis, +1 or -1;
   /// all zero when the ray starts inside the cell.
   std::array<int, 3> normal{0, 0, 0};
+  /// The ray met a node that no valid file holds (an interior node without
+  /// children, a leaf without voxels, a reference out of range) and stopped
+  /// there: `hit` is false and the scene's node data is damaged
+  /// (validateFile() says where). Never set for a view of a valid file or a
+  /// well-formed Dag.
+  bool corrupt = false;
 };
 
 /// Options of DagView::openFile().
@@ -133,7 +139,8 @@ class LSVDAG_API DagView {
                     int lod = 0) const;
 
   /// The first solid cell at `lod` along `ray` within [tMin, tMax]: a
-  /// stack-based front-to-back octree traversal of the DAG.
+  /// stack-based front-to-back octree traversal of the DAG. A damaged node
+  /// on the way ends the walk with RayHit::corrupt.
   RayHit castRay(const Ray& ray, int lod = 0) const;
   /// castRay() at options.lod for each of `count` rays, on options.threads
   /// threads; hits[i] is the hit of rays[i] (`hits` holds `count` entries).

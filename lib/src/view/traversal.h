@@ -355,7 +355,12 @@ RayHit castRay(const Cursor& cur, SceneShape scene, const Ray& r, int H) {
     } else {
       mask = static_cast<uint8_t>(it.payload);
     }
-    if (mask == 0) continue;
+    if (mask == 0) {
+      // No valid file holds an interior node without children; a hostile
+      // one full of them would make every ray wander the whole scene.
+      result.corrupt = true;
+      return result;
+    }
     // Each axis' slab of the lower and the upper half of the cube.
     const uint32_t half = 1u << (h - 1);
     const uint32_t corner[3] = {it.x, it.y, it.z};
@@ -391,9 +396,12 @@ RayHit castRay(const Cursor& cur, SceneShape scene, const Ray& r, int H) {
         if (h > kLeafHeight) {
           NodeRef child;
           const uint8_t own = Cursor::kTransforms ? stored : mask;
-          if (!cur.child(node, h, own, storedOctant<Cursor>(node, c), &child)) continue;
-          payload = h - 1 == kLeafHeight ? cur.leaf(child) : child.node;
-          if (h - 1 == kLeafHeight && payload == 0) continue;
+          if (!cur.child(node, h, own, storedOctant<Cursor>(node, c), &child) ||
+              (h - 1 == kLeafHeight && (payload = cur.leaf(child)) == 0)) {
+            result.corrupt = true;  // out of range, or a leaf without voxels
+            return result;
+          }
+          if (h - 1 != kLeafHeight) payload = child.node;
           if constexpr (Cursor::kTransforms) {
             transform = static_cast<uint8_t>(child.transform.index());
           }
