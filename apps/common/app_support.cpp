@@ -1,6 +1,7 @@
 #include "app_support.h"
 
 #include <signal.h>
+#include <sys/resource.h>
 #include <unistd.h>
 #if defined(__GLIBC__)
 #include <malloc.h>
@@ -159,6 +160,12 @@ void releaseFreeMemory() {
 #if defined(__GLIBC__)
   malloc_trim(0);
 #endif
+}
+
+uint64_t peakResidentBytes() {
+  struct rusage u {};
+  if (::getrusage(RUSAGE_SELF, &u) != 0) return 0;
+  return static_cast<uint64_t>(u.ru_maxrss) * 1024;  // kilobytes on Linux
 }
 
 uint64_t residentBytes() {

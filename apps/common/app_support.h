@@ -41,6 +41,9 @@ void releaseFreeMemory();
 /// The process's resident memory now, in bytes (0 if unknown).
 uint64_t residentBytes();
 
+/// The most resident memory the process has had, in bytes (0 if unknown).
+uint64_t peakResidentBytes();
+
 /// "lsvdag-convert 0.1.0 (liblsvdag 0.1.0, .lsvdag format 1.0)"
 std::string versionLine(const std::string& program);
 

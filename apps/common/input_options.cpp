@@ -53,6 +53,7 @@ bool any(const std::vector<io::SceneFormat>& inputs, io::SceneFormat f) {
 }  // namespace
 
 void addInputOptions(CLI::App& app, InputOptions& o) {
+  o.program = app.get_name();
   const std::string group = "Input";
   app.add_option(
          "-l,--levels", o.levels,
@@ -168,7 +169,22 @@ Result<io::Scene> readInput(const std::string& path, const InputOptions& o, int 
   s.build.memoryLimit = o.memoryLimitBytes;
   s.build.tmpDir = o.tmpDir;
   const uint64_t limit = o.memoryLimitBytes;
-  s.buildMemoryLimit = [limit] { return remainingBudget(limit); };
+  const bool given = !o.memoryLimit.empty();
+  const std::string program = o.program.empty() ? std::string("lsvdag") : o.program;
+  s.buildMemoryLimit = [limit, given, path, program] {
+    const uint64_t left = remainingBudget(limit);
+    const uint64_t used = residentBytes();
+    // The input and the scene's Dag must fit whatever the limit: say so at
+    // the start rather than pretend to hold a limit the input alone passes.
+    if (given && used > limit / 2) {
+      std::cerr << program << ": warning: --memory-limit " << (limit >> 20)
+                << " MiB cannot be held: the process takes " << (used >> 20)
+                << " MiB with the input " << path
+                << " read, and the scene's Dag comes on top; give at least " << ((2 * used) >> 20)
+                << " MiB (the run goes on, spilling what it can)\n";
+    }
+    return left;
+  };
   return io::readScene(path, s);
 }
 

@@ -29,6 +29,8 @@ struct InputOptions {
   /// --memory-limit in bytes (default half of the physical memory), set by
   /// checkInputOptions().
   uint64_t memoryLimitBytes = 0;
+  /// The tool's name for messages, set by addInputOptions().
+  std::string program;
 };
 
 /// Adds --levels (-l), --bbox, --chunk-levels, --grid, --vdb-voxels,

@@ -2,6 +2,7 @@
 // .lsvdag, and .lsvdag back to .vdb and .svdag. The command line is cli.cpp,
 // the conversion pipeline.cpp, the summary and --stats-json report.cpp.
 #include <filesystem>
+#include <iostream>
 #include <system_error>
 
 #include "app_support.h"
@@ -28,5 +29,14 @@ int main(int argc, char** argv) {
     }
   }
   if (!o.quiet) convert::printSummary(o, *r);
+  // A limit the run could not hold is said, with the figure that would hold.
+  const uint64_t peak = app::peakResidentBytes();
+  if (!o.in.memoryLimit.empty() && peak > o.in.memoryLimitBytes) {
+    std::cerr << program << ": warning: the run took " << (peak >> 20)
+              << " MiB at its peak, more than --memory-limit " << (o.in.memoryLimitBytes >> 20)
+              << " MiB: the input and the scene's Dag must fit in memory, so this input needs "
+                 "a limit of at least "
+              << (peak >> 20) << " MiB\n";
+  }
   return app::kExitOk;
 }
