@@ -1,5 +1,6 @@
 add_executable(lsvdag_view_tests view_reference.cpp query_test.cpp ray_test.cpp hostile_test.cpp
-                                 cursor_test.cpp traversal_test.cpp encodings_test.cpp)
+                                 cursor_test.cpp traversal_test.cpp encodings_test.cpp
+                                 node_test.cpp)
 target_link_libraries(lsvdag_view_tests PRIVATE lsvdag_test_support lsvdag_format_test_support
                       lsvdag::lsvdag GTest::gtest_main
                       $<BUILD_INTERFACE:lsvdag_warnings>)

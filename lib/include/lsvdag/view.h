@@ -36,6 +36,9 @@ struct Ray {
   double tMax = 1e300;
 };
 
+/// No node: what RayHit::node and DagView::nodeAt() say when there is none.
+constexpr uint64_t kNoNode = UINT64_MAX;
+
 /// The first solid cell a ray meets.
 struct RayHit {
   bool hit = false;
@@ -47,6 +50,28 @@ struct RayHit {
   /// Outward normal of the face the ray entered through: one axis, +1 or -1;
   /// all zero when the ray starts inside the cell.
   std::array<int, 3> normal{0, 0, 0};
+  /// With RayCastOptions::nodeHeight = g (g >= the cast's lod): the stored
+  /// node of height g whose cube holds the hit cell, as DagView::nodeAt()
+  /// names it; kNoNode without a hit, without the option or for a g the view
+  /// does not serve.
+  uint64_t node = kNoNode;
+};
+
+/// A stored node of one height and its effective reference count: the
+/// number of times its subtree occurs in the expanded scene (ERC(root) = 1;
+/// each reference from a parent p adds ERC(p), once per octant in which p
+/// references the node).
+struct NodeCount {
+  uint64_t node = 0;
+  uint64_t count = 0;
+};
+
+/// The smallest box of voxels [lo, hi) (hi exclusive) holding every solid
+/// cell of a level of detail, in voxel coordinates; lo = hi = (0, 0, 0) for
+/// an empty scene.
+struct VoxelBox {
+  std::array<uint32_t, 3> lo{0, 0, 0};
+  std::array<uint32_t, 3> hi{0, 0, 0};
 };
 
 /// Options of DagView::openFile().
@@ -65,6 +90,9 @@ struct RayCastOptions {
   int lod = 0;
   /// Threads to cast on; 0 (or less): all cores.
   int threads = 0;
+  /// Height g of the node each hit names in RayHit::node (see there); -1
+  /// (or any value below lod): none. Costs one descent from the root per hit.
+  int nodeHeight = -1;
 };
 
 /// A read-only scene. Levels of detail: at lod H (0 <= H <= levels) the
@@ -131,6 +159,29 @@ class LSVDAG_API DagView {
   void forEachInBox(const std::array<uint32_t, 3>& lo, const std::array<uint32_t, 3>& hi,
                     const std::function<void(const std::array<uint32_t, 3>&)>& visit,
                     int lod = 0) const;
+
+  /// The smallest voxel box holding every solid cell at `lod` (cells whole),
+  /// found by descending only through existing children; the box of each
+  /// shared subtree is computed once per call (a memo of at most one entry
+  /// per reference of height lod + 4 and up, freed on return).
+  VoxelBox occupiedBox(int lod = 0) const;
+
+  /// The stored node of height `height` whose cube (2^height voxels a side)
+  /// holds voxel (x, y, z): a handle that is equal for two cubes exactly when
+  /// they are the same stored node (in the symmetry-merged encodings the
+  /// mirror images of a subtree can be one node). kNoNode when the cube is
+  /// empty, (x, y, z) is outside the scene, or `height` is outside the heights
+  /// the view serves, [max(2, finestLod() + 1), levels()].
+  uint64_t nodeAt(uint32_t x, uint32_t y, uint32_t z, int height) const;
+
+  /// The effective reference count (see NodeCount) of every stored node of
+  /// height `height` reached from the root, sorted by node; node handles as
+  /// nodeAt() gives them. One walk down from the root over the distinct nodes
+  /// of each height; it holds 16 bytes per reference from the height being
+  /// counted to the one below at a time. Fails with kInvalidArgument for a
+  /// height outside [max(2, finestLod() + 1), levels()] and kOutOfRange when
+  /// memory runs out. Empty for an empty scene.
+  Result<std::vector<NodeCount>> referenceCounts(int height) const;
 
   /// The first solid cell at `lod` along `ray` within [tMin, tMax]: a
   /// stack-based front-to-back octree traversal of the DAG.

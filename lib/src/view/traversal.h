@@ -16,6 +16,8 @@
 #include <functional>
 #include <limits>
 #include <unordered_map>
+#include <utility>
+#include <vector>
 
 #include "core/bits.h"
 #include "core/node_transform.h"
@@ -213,6 +215,138 @@ class BoxWalk {
   const Visit* visit_;
   uint64_t count_ = 0;
   std::unordered_map<uint64_t, uint64_t> memo_;  // cells per reference, for this call only
+};
+
+// ---------------------------------------------------------------------------
+// Nodes
+
+/// The stored node of height H (kLeafHeight <= H <= levels) whose cube holds
+/// voxel (x, y, z) inside the scene of a non-empty view; kNoNode when the
+/// cube is empty.
+template <class Cursor>
+uint64_t nodeAtHeight(const Cursor& cur, int levels, uint32_t x, uint32_t y, uint32_t z, int H) {
+  NodeRef n = cur.root();
+  for (int h = levels; h > H; --h) {
+    const uint8_t m = cur.mask(n, h);
+    const int octant = storedOctant<Cursor>(n, octantOf(x, y, z, h - 1));
+    NodeRef c;
+    if (!(m >> octant & 1) || !cur.child(n, h, m, octant, &c)) return kNoNode;
+    n = c;
+  }
+  return n.node;
+}
+
+/// The effective reference counts of the stored nodes of height H
+/// (kLeafHeight <= H <= levels) of a non-empty view, sorted by node: height
+/// by height from the root, the distinct nodes of one height with their
+/// counts give the references to the next. A reference's transform does not
+/// change which stored node it names, so the walk reads stored masks only.
+template <class Cursor>
+std::vector<NodeCount> referenceCountsAt(const Cursor& cur, int levels, int H) {
+  std::vector<NodeCount> here = {{cur.root().node, 1}}, below;
+  for (int h = levels; h > H; --h) {
+    below.clear();
+    for (const NodeCount& p : here) {
+      const NodeRef n{p.node, NodeTransform::identity()};
+      const uint8_t m = cur.mask(n, h);
+      for (int o = 0; o < 8; ++o) {
+        NodeRef c;
+        if ((m >> o & 1) && cur.child(n, h, m, o, &c)) below.push_back({c.node, p.count});
+      }
+    }
+    std::sort(below.begin(), below.end(),
+              [](const NodeCount& a, const NodeCount& b) { return a.node < b.node; });
+    size_t out = 0;
+    for (size_t i = 0; i < below.size(); ++i) {
+      if (out > 0 && below[out - 1].node == below[i].node) {
+        below[out - 1].count += below[i].count;
+      } else {
+        below[out++] = below[i];
+      }
+    }
+    below.resize(out);
+    std::swap(here, below);
+  }
+  return here;
+}
+
+/// One DagView::occupiedBox() call at lod H < levels: the box of each
+/// subtree, in the scene's orientation and relative to its cube's corner.
+template <class Cursor>
+class BoundsWalk {
+ public:
+  struct Box {
+    std::array<uint32_t, 3> lo, hi;  // empty: lo > hi
+  };
+
+  BoundsWalk(const Cursor& cur, int levels, int H) : cur_(cur), levels_(levels), H_(H) {}
+
+  Box run() { return interior(cur_.root(), levels_); }
+
+  static Box empty() { return {{UINT32_MAX, UINT32_MAX, UINT32_MAX}, {0, 0, 0}}; }
+
+ private:
+  static void grow(Box& b, const Box& part, uint32_t x, uint32_t y, uint32_t z) {
+    if (part.lo[0] > part.hi[0]) return;
+    const uint32_t at[3] = {x, y, z};
+    for (int a = 0; a < 3; ++a) {
+      b.lo[a] = std::min(b.lo[a], at[a] + part.lo[a]);
+      b.hi[a] = std::max(b.hi[a], at[a] + part.hi[a]);
+    }
+  }
+
+  // The solid cells at lod H (0 or 1) of a leaf word in scene orientation.
+  Box leaf(uint64_t w) const {
+    Box b = empty();
+    for (int blk = 0; blk < 8; ++blk) {
+      const uint32_t block = static_cast<uint32_t>(w >> (8 * blk) & 0xFFu);
+      if (block == 0) continue;
+      const uint32_t bx = blk & 1 ? 2 : 0, by = blk & 2 ? 2 : 0, bz = blk & 4 ? 2 : 0;
+      if (H_ == 1) {
+        grow(b, {{0, 0, 0}, {2, 2, 2}}, bx, by, bz);
+        continue;
+      }
+      for (int o = 0; o < 8; ++o) {
+        if (block >> o & 1)
+          grow(b, {{0, 0, 0}, {1, 1, 1}}, bx + (o & 1), by + (o >> 1 & 1), bz + (o >> 2 & 1));
+      }
+    }
+    return b;
+  }
+
+  // The existing interior node `n` of height h > H.
+  Box interior(NodeRef n, int h) {
+    const bool memoised = h >= H_ + 4;
+    const uint64_t key = n.node | uint64_t{static_cast<uint32_t>(h)} << 36 |
+                         uint64_t{static_cast<uint32_t>(n.transform.index())} << 44;
+    if (memoised) {
+      const auto found = memo_.find(key);
+      if (found != memo_.end()) return found->second;
+    }
+    Box b = empty();
+    const uint8_t m = cur_.mask(n, h);
+    const uint32_t half = 1u << (h - 1);
+    for (int o = 0; o < 8; ++o) {  // octants of the scene
+      const int stored = storedOctant<Cursor>(n, o);
+      if (!(m >> stored & 1)) continue;
+      const uint32_t cx = o & 1 ? half : 0, cy = o & 2 ? half : 0, cz = o & 4 ? half : 0;
+      if (h - 1 == H_) {
+        grow(b, {{0, 0, 0}, {half, half, half}}, cx, cy, cz);
+        continue;
+      }
+      NodeRef c;
+      if (!cur_.child(n, h, m, stored, &c)) continue;
+      grow(b, h - 1 == kLeafHeight ? leaf(sceneLeaf<Cursor>(c, cur_.leaf(c))) : interior(c, h - 1),
+           cx, cy, cz);
+    }
+    if (memoised) memo_.emplace(key, b);
+    return b;
+  }
+
+  const Cursor& cur_;
+  const int levels_;
+  const int H_;
+  std::unordered_map<uint64_t, Box> memo_;  // boxes per reference, for this call only
 };
 
 // ---------------------------------------------------------------------------

@@ -11,7 +11,9 @@
 #include <algorithm>
 #include <cerrno>
 #include <cmath>
+#include <new>
 #include <optional>
+#include <type_traits>
 #include <utility>
 
 #include "core/file_io.h"
@@ -167,6 +169,54 @@ void DagView::forEachInBox(const std::array<uint32_t, 3>& lo, const std::array<u
   });
 }
 
+VoxelBox DagView::occupiedBox(int lod) const {
+  const Impl& v = *impl_;
+  VoxelBox box;
+  if (v.voxels == 0) return box;
+  const int H = v.clampLod(lod);
+  const uint32_t side = 1u << v.levels;
+  if (H >= v.levels) {
+    box.hi = {side, side, side};
+    return box;
+  }
+  v.withCursor([&](const auto& cursor) {
+    using Walk = detail::BoundsWalk<std::decay_t<decltype(cursor)>>;
+    Walk walk(cursor, v.levels, H);
+    const typename Walk::Box b = walk.run();
+    if (b.lo[0] > b.hi[0]) return;  // a malformed file: no solid cell reached
+    box.lo = b.lo;
+    box.hi = b.hi;
+  });
+  return box;
+}
+
+uint64_t DagView::nodeAt(uint32_t x, uint32_t y, uint32_t z, int height) const {
+  const Impl& v = *impl_;
+  const int L = v.levels;
+  if (v.voxels == 0 || height < std::max(kLeafHeight, v.finestLod + 1) || height > L)
+    return kNoNode;
+  if ((x >> L) != 0 || (y >> L) != 0 || (z >> L) != 0) return kNoNode;
+  return v.withCursor(
+      [&](const auto& cursor) { return detail::nodeAtHeight(cursor, L, x, y, z, height); });
+}
+
+Result<std::vector<NodeCount>> DagView::referenceCounts(int height) const {
+  const Impl& v = *impl_;
+  const int lowest = std::max(kLeafHeight, v.finestLod + 1);
+  if (height < lowest || height > v.levels) {
+    return invalidArgument("reference counts of height " + std::to_string(height) +
+                           ": the view serves heights " + std::to_string(lowest) + " to " +
+                           std::to_string(v.levels));
+  }
+  if (v.voxels == 0) return std::vector<NodeCount>{};
+  try {
+    return v.withCursor(
+        [&](const auto& cursor) { return detail::referenceCountsAt(cursor, v.levels, height); });
+  } catch (const std::bad_alloc&) {
+    return outOfRange("reference counts of height " + std::to_string(height) + ": out of memory");
+  }
+}
+
 RayHit DagView::castRay(const Ray& ray, int lod) const {
   const Impl& v = *impl_;
   return v.withCursor(
@@ -177,11 +227,19 @@ void DagView::castRays(const Ray* rays, size_t count, RayHit* hits,
                        const RayCastOptions& options) const {
   const Impl& v = *impl_;
   const int H = v.clampLod(options.lod);
+  // The node of options.nodeHeight holding a hit cell: from the cell's first voxel.
+  const int g = options.nodeHeight;
+  const bool nodes = g >= H && g >= std::max(kLeafHeight, v.finestLod + 1) && g <= v.levels;
+  auto nodeOf = [&](const auto& cursor, const RayHit& hit) {
+    return detail::nodeAtHeight(cursor, v.levels, hit.cell[0] << H, hit.cell[1] << H,
+                                hit.cell[2] << H, g);
+  };
   v.withCursor([&](const auto& cursor) {
     detail::parallelBlocks(count, 256, detail::resolveThreads(options.threads),
                            [&](size_t b, size_t e) {
                              for (size_t i = b; i < e; ++i) {
                                hits[i] = detail::castRay(cursor, v.shape(), rays[i], H);
+                               if (hits[i].hit && nodes) hits[i].node = nodeOf(cursor, hits[i]);
                              }
                            });
   });
