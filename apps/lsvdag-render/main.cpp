@@ -37,16 +37,26 @@ using Clock = std::chrono::steady_clock;
 
 constexpr double kPi = 3.14159265358979323846;
 constexpr int kMaxImageSide = 16384;
+constexpr int kMaxSamples = 16;
 constexpr size_t kRaysPerBatch = size_t{1} << 18;
-// From the target towards the default eye: front, right and above.
+// The fraction of the view the default camera fills with the occupied box.
+constexpr double kFill = 0.95;
+// From the target towards the default eye, in the up frame (right, up, front).
 constexpr V3 kDefaultViewDirection = {0.55, 0.45, 1.0};
-// Towards the light.
+// Towards the light, in the up frame.
 constexpr V3 kLightDirection = {0.3, 1.0, 0.5};
 constexpr double kAmbient = 0.2;
 constexpr double kBaseColour[3] = {0.86, 0.80, 0.72};
-// Per-axis tint of the faces whose normal is along x, y and z.
+// Tint of the faces whose normal is along the up frame's right, up and front axis.
 constexpr double kFaceTint[3][3] = {{1.00, 0.90, 0.82}, {1.00, 1.00, 1.00}, {0.86, 0.93, 1.00}};
 constexpr uint8_t kBackground[3] = {236, 239, 244};
+// The ramp of --color height (low to high) and --color refcount (most
+// shared to least): blue, cyan, green, yellow, red at 0, 1/4, 1/2, 3/4, 1.
+constexpr double kRamp[5][3] = {{0.17, 0.32, 0.76},
+                                {0.15, 0.70, 0.80},
+                                {0.35, 0.75, 0.30},
+                                {0.95, 0.85, 0.25},
+                                {0.85, 0.25, 0.15}};
 
 V3 add(const V3& a, const V3& b) { return {a[0] + b[0], a[1] + b[1], a[2] + b[2]}; }
 V3 sub(const V3& a, const V3& b) { return {a[0] - b[0], a[1] - b[1], a[2] - b[2]}; }
@@ -79,21 +89,66 @@ int usage(const std::string& program, const std::string& message) {
   return app::kExitUsage;
 }
 
-// A pinhole camera; the ray of pixel (x, y) has the world direction
-// forward + sx * right + sy * up with sx, sy from the pixel centre.
-struct Camera {
-  V3 eye, target, forward, right, up;
-  double tanHalfFov = 0, aspect = 1;
-  int width = 1, height = 1;
+// The world axes of the up frame of --up: `right`, `up` and `front` (towards
+// the default eye), a rotation of (x, y, z): for --up y they are +x, +y, +z,
+// for --up z +x, +z, -y, for --up x -y, +x, +z.
+struct UpFrame {
+  char name = 'y';
+  int upAxis = 1;
+  V3 right, up, front;
 
-  V3 direction(int x, int y) const {
-    const double sx = (2.0 * (x + 0.5) / width - 1.0) * tanHalfFov * aspect;
-    const double sy = (1.0 - 2.0 * (y + 0.5) / height) * tanHalfFov;
-    return add(forward, add(scale(right, sx), scale(up, sy)));
+  V3 toWorld(const V3& v) const {
+    return add(scale(right, v[0]), add(scale(up, v[1]), scale(front, v[2])));
+  }
+  // 0, 1 or 2: which of right, up and front lies along world axis `a`.
+  int roleOf(int a) const {
+    if (right[a] != 0) return 0;
+    return up[a] != 0 ? 1 : 2;
   }
 };
 
-Camera makeCamera(const V3& eye, const V3& target, double fovDegrees, int width, int height) {
+bool makeUpFrame(const std::string& name, UpFrame* f) {
+  if (name == "y") {
+    *f = {'y', 1, {1, 0, 0}, {0, 1, 0}, {0, 0, 1}};
+  } else if (name == "z") {
+    *f = {'z', 2, {1, 0, 0}, {0, 0, 1}, {0, -1, 0}};
+  } else if (name == "x") {
+    *f = {'x', 0, {0, -1, 0}, {1, 0, 0}, {0, 0, 1}};
+  } else {
+    return false;
+  }
+  return true;
+}
+
+// A pinhole camera, or with `ortho` a parallel one. Pixel coordinates (px,
+// py) are continuous: pixel (x, y) is [x, x + 1) x [y, y + 1), x to the
+// right, y down; sx = (2 px / width - 1), sy = (1 - 2 py / height).
+// Perspective: the ray from the eye with direction forward + sx tan(fov/2)
+// aspect right + sy tan(fov/2) up. Ortho: the ray with direction forward
+// from eye + sx w/2 right + sy w/(2 aspect) up, w the ortho width.
+struct Camera {
+  V3 eye, target, forward, right, up;
+  double tanHalfFov = 0, aspect = 1;
+  bool ortho = false;
+  double halfWidth = 0;  // ortho: half the view's width in world units
+  int width = 1, height = 1;
+
+  V3 direction(double px, double py) const {
+    if (ortho) return forward;
+    const double sx = (2.0 * px / width - 1.0) * tanHalfFov * aspect;
+    const double sy = (1.0 - 2.0 * py / height) * tanHalfFov;
+    return add(forward, add(scale(right, sx), scale(up, sy)));
+  }
+  V3 origin(double px, double py) const {
+    if (!ortho) return eye;
+    const double sx = (2.0 * px / width - 1.0) * halfWidth;
+    const double sy = (1.0 - 2.0 * py / height) * halfWidth / aspect;
+    return add(eye, add(scale(right, sx), scale(up, sy)));
+  }
+};
+
+Camera makeCamera(const V3& eye, const V3& target, double fovDegrees, int width, int height,
+                  const UpFrame& frame) {
   Camera c;
   c.eye = eye;
   c.target = target;
@@ -102,22 +157,24 @@ Camera makeCamera(const V3& eye, const V3& target, double fovDegrees, int width,
   c.aspect = static_cast<double>(width) / height;
   c.tanHalfFov = std::tan(fovDegrees * kPi / 360.0);
   c.forward = normalized(sub(target, eye));
-  V3 upHint = {0, 1, 0};
-  if (length(cross(c.forward, upHint)) < 1e-6) upHint = {0, 0, 1};  // looking along +-Y
+  V3 upHint = frame.up;
+  if (length(cross(c.forward, upHint)) < 1e-6) upHint = frame.front;  // looking along the up axis
   c.right = normalized(cross(c.forward, upHint));
   c.up = cross(c.right, c.forward);
   return c;
 }
 
+V3 corner(const V3& lo, const V3& hi, int i) {
+  return {i & 1 ? hi[0] : lo[0], i & 2 ? hi[1] : lo[1], i & 4 ? hi[2] : lo[2]};
+}
+
 // The distance from the target, along the camera's axis, at which every
-// corner of the world box [lo, hi] lies inside 95% of the view of `c`.
+// corner of the world box [lo, hi] lies inside kFill of the view of `c`.
 double frameDistance(const Camera& c, const V3& lo, const V3& hi) {
-  constexpr double kFill = 0.95;
   const double tanY = kFill * c.tanHalfFov, tanX = tanY * c.aspect;
   double distance = 0;
   for (int i = 0; i < 8; ++i) {
-    const V3 corner = {i & 1 ? hi[0] : lo[0], i & 2 ? hi[1] : lo[1], i & 4 ? hi[2] : lo[2]};
-    const V3 q = sub(corner, c.target);
+    const V3 q = sub(corner(lo, hi, i), c.target);
     // At eye distance d the corner's depth is d + dot(q, forward).
     const double towards = -dot(q, c.forward);
     distance = std::max(distance, std::abs(dot(q, c.right)) / tanX + towards);
@@ -126,51 +183,128 @@ double frameDistance(const Camera& c, const V3& lo, const V3& hi) {
   return distance > 0 ? distance : 1.0;
 }
 
-// The box [lo, hi) in voxels that holds every solid voxel, found from the
-// cells of a coarse level of detail (the whole scene when it is empty).
-void occupiedBox(const DagView& view, std::array<uint32_t, 3>& lo, std::array<uint32_t, 3>& hi) {
-  const uint32_t side = uint32_t{1} << view.levels();
-  const int lod = std::max(view.levels() - 7, view.finestLod());
-  std::array<uint32_t, 3> cmin = {UINT32_MAX, UINT32_MAX, UINT32_MAX}, cmax = {0, 0, 0};
-  bool any = false;
-  view.forEachInBox(
-      {0, 0, 0}, {side, side, side},
-      [&](const std::array<uint32_t, 3>& cell) {
-        any = true;
-        for (int a = 0; a < 3; ++a) {
-          cmin[a] = std::min(cmin[a], cell[a]);
-          cmax[a] = std::max(cmax[a], cell[a]);
-        }
-      },
-      lod);
-  for (int a = 0; a < 3; ++a) {
-    lo[a] = any ? cmin[a] << lod : 0;
-    hi[a] = any ? std::min(side, (cmax[a] + 1) << lod) : side;
+// Moves the perspective camera `c` (keeping its direction) to where the box
+// [lo, hi] fills the view: each corner inside kFill of the view, the extreme
+// corners on the edges of kFill along the binding dimension and centred
+// along the other. With a = dot(p, right), b = dot(p, up), c = dot(p,
+// forward) of a corner p and the eye at (ea, eb, ec), a corner is in view
+// when |a - ea| <= tx (c - ec); the tightest ea, ec meet the extreme corners
+// max(a - tx c) = ea - tx ec and min(a + tx c) = ea + tx ec. The eye takes
+// the smaller ec of the two dimensions; the target is the point on the axis
+// at the depth of the box's centre.
+void fitPerspective(Camera& c, const V3& lo, const V3& hi) {
+  const double ty = kFill * c.tanHalfFov, tx = ty * c.aspect;
+  double pa = -1e300, qa = 1e300, pb = -1e300, qb = 1e300;
+  for (int i = 0; i < 8; ++i) {
+    const V3 p = corner(lo, hi, i);
+    const double a = dot(p, c.right), b = dot(p, c.up), d = dot(p, c.forward);
+    pa = std::max(pa, a - tx * d);
+    qa = std::min(qa, a + tx * d);
+    pb = std::max(pb, b - ty * d);
+    qb = std::min(qb, b + ty * d);
   }
+  const double ea = (pa + qa) / 2, eb = (pb + qb) / 2;
+  const double ec = std::min((qa - pa) / (2 * tx), (qb - pb) / (2 * ty));
+  c.eye = add(scale(c.right, ea), add(scale(c.up, eb), scale(c.forward, ec)));
+  const double depth = dot(scale(add(lo, hi), 0.5), c.forward) - ec;
+  c.target = add(c.eye, scale(c.forward, depth > 0 ? depth : 1.0));
+}
+
+// The ortho width at which the projection of the box [lo, hi] onto the view
+// plane of `c`, about the view's centre, fills kFill of the view.
+double orthoFrameWidth(const Camera& c, const V3& lo, const V3& hi) {
+  double half = 0;
+  for (int i = 0; i < 8; ++i) {
+    const V3 q = sub(corner(lo, hi, i), c.eye);
+    half = std::max(half, std::abs(dot(q, c.right)));
+    half = std::max(half, std::abs(dot(q, c.up)) * c.aspect);
+  }
+  return half > 0 ? 2 * half / kFill : 1.0;
 }
 
 uint8_t to8(double v) { return static_cast<uint8_t>(std::lround(255.0 * std::clamp(v, 0.0, 1.0))); }
 
-// Lambert with one directional light plus ambient; changed pixels are red
-// with the same intensity ramp and green = blue = 0.
-void shade(const RayHit& hit, bool changed, uint8_t* rgb) {
-  int axis = -1;
-  for (int a = 0; a < 3; ++a)
-    if (hit.normal[a] != 0) axis = a;
-  double intensity = kAmbient;
-  if (axis >= 0) {
-    const V3 light = normalized(kLightDirection);
-    intensity += (1.0 - kAmbient) * std::max(0.0, hit.normal[axis] * light[axis]);
+enum class ColorMode { kShade, kNormal, kHeight, kRefcount };
+
+bool parseColorMode(const std::string& name, ColorMode* mode) {
+  static const std::pair<const char*, ColorMode> kModes[] = {{"shade", ColorMode::kShade},
+                                                             {"normal", ColorMode::kNormal},
+                                                             {"height", ColorMode::kHeight},
+                                                             {"refcount", ColorMode::kRefcount}};
+  for (const auto& [n, m] : kModes) {
+    if (name == n) {
+      *mode = m;
+      return true;
+    }
   }
-  if (changed) {
-    rgb[0] = to8(0.35 + 0.65 * intensity);
-    rgb[1] = 0;
-    rgb[2] = 0;
-    return;
-  }
-  for (int c = 0; c < 3; ++c)
-    rgb[c] = to8(kBaseColour[c] * (axis >= 0 ? kFaceTint[axis][c] : 1.0) * intensity);
+  return false;
 }
+
+// kRamp at t in [0, 1], linear between its stops.
+void ramp(double t, double* rgb) {
+  const double x = std::clamp(t, 0.0, 1.0) * 4.0;
+  const int i = std::min(3, static_cast<int>(x));
+  const double f = x - i;
+  for (int c = 0; c < 3; ++c) rgb[c] = kRamp[i][c] + f * (kRamp[i + 1][c] - kRamp[i][c]);
+}
+
+// The colour of a hit, in [0, 1] per channel (see --help, "Colours").
+struct Shader {
+  ColorMode mode = ColorMode::kShade;
+  UpFrame frame;
+  V3 light;  // unit, world, towards the light
+  int lod = 0;
+  double heightLo = 0, heightHi = 1;  // --color height: voxel coordinates along the up axis
+  const std::vector<NodeCount>* counts = nullptr;  // --color refcount, sorted by node
+  double logMaxCount = 0;
+
+  uint64_t countOf(uint64_t node) const {
+    const auto it = std::lower_bound(counts->begin(), counts->end(), node,
+                                     [](const NodeCount& c, uint64_t n) { return c.node < n; });
+    return it != counts->end() && it->node == node ? it->count : 0;
+  }
+
+  // Lambert with one directional light plus ambient; changed pixels are red
+  // with the same intensity ramp and green = blue = 0.
+  void colour(const RayHit& hit, bool changed, double* rgb) const {
+    int axis = -1;
+    for (int a = 0; a < 3; ++a)
+      if (hit.normal[a] != 0) axis = a;
+    double intensity = kAmbient;
+    if (axis >= 0) intensity += (1.0 - kAmbient) * std::max(0.0, hit.normal[axis] * light[axis]);
+    if (changed) {
+      rgb[0] = 0.35 + 0.65 * intensity;
+      rgb[1] = rgb[2] = 0;
+      return;
+    }
+    switch (mode) {
+      case ColorMode::kShade:
+        for (int c = 0; c < 3; ++c)
+          rgb[c] =
+              kBaseColour[c] * (axis >= 0 ? kFaceTint[frame.roleOf(axis)][c] : 1.0) * intensity;
+        return;
+      case ColorMode::kNormal:
+        for (int c = 0; c < 3; ++c) rgb[c] = 0.5 + 0.5 * hit.normal[c];
+        return;
+      case ColorMode::kHeight: {
+        const double side = static_cast<double>(uint64_t{1} << lod);
+        const double at = (hit.cell[frame.upAxis] + 0.5) * side;
+        ramp(heightHi > heightLo ? (at - heightLo) / (heightHi - heightLo) : 0.5, rgb);
+        break;
+      }
+      case ColorMode::kRefcount: {
+        const uint64_t n = hit.node == kNoNode ? 0 : countOf(hit.node);
+        if (n == 0) {  // not a node of the counted height: cannot happen on a sound file
+          rgb[0] = rgb[1] = rgb[2] = 0.5;
+          break;
+        }
+        ramp(logMaxCount > 0 ? 1.0 - std::log(static_cast<double>(n)) / logMaxCount : 1.0, rgb);
+        break;
+      }
+    }
+    for (int c = 0; c < 3; ++c) rgb[c] *= intensity;
+  }
+};
 
 bool sameHit(const RayHit& a, const RayHit& b) {
   if (a.hit != b.hit) return false;
@@ -246,6 +380,11 @@ struct Options {
   int width = 800, height = 600, lod = 0, threads = 0;
   std::vector<double> eye, target;
   double fov = 40.0;
+  std::string up = "y", color = "shade";
+  bool ortho = false;
+  double orthoWidth = 0;  // 0: the default framing's
+  int samples = 1;
+  int refcountHeight = -1;  // -1: max(2, lod + 1)
   bool stats = false, quiet = false;
   app::InputOptions in;  // how a mesh or .vdb input is built
 };
@@ -295,34 +434,61 @@ Result<Scene> openScene(const std::string& path, const Options& o, std::string& 
 }
 
 const char* kDescription =
-    "Renders a .lsvdag scene to an 8-bit RGB PNG by casting one ray per pixel through the\n"
-    "DAG (all cores by default). A mesh (.obj .ply .stl .drc, with --levels), a .vdb or a\n"
-    "paper tool's .svdag, .esvdag or .ssvdag file is built in memory first, with the input\n"
-    "options (which apply to --compare B as well); any other name is read as .lsvdag.\n"
+    "Renders a .lsvdag scene to an 8-bit RGB PNG by casting rays through the DAG (all cores\n"
+    "by default). A mesh (.obj .ply .stl .drc, with --levels), a .vdb or a paper tool's\n"
+    ".svdag, .esvdag or .ssvdag file is built in memory first, with the input options (which\n"
+    "apply to --compare B as well); any other name is read as .lsvdag.\n"
     "\n"
     "Camera: a pinhole at --eye looking at --target (world coordinates, the scene's grid\n"
-    "transform applies), --fov the vertical field of view in degrees, up is world +Y (+Z when\n"
-    "looking along Y). The ray of pixel (x, y), x to the right and y down, goes through the\n"
-    "pixel centre (x + 0.5, y + 0.5): direction forward + sx * right + sy * up with\n"
-    "sx = (2 (x + 0.5) / width - 1) tan(fov / 2) width / height and\n"
-    "sy = (1 - 2 (y + 0.5) / height) tan(fov / 2). By default the camera looks at the centre of\n"
-    "the occupied box (found at 1/128 of the scene's side, or at the --lod cells if coarser)\n"
-    "from the direction (0.55, 0.45, 1) (front, right, above), at the distance where the box's\n"
-    "corners fill at most 95% of the view; a given --eye or --target replaces its default. The\n"
-    "summary line prints the camera used, so a view can be repeated.\n"
+    "transform applies), --fov the vertical field of view in degrees; the image's up is the\n"
+    "world axis of --up (default y; the front axis when looking along it). In the frame of\n"
+    "--up, (right, up, front) is (+x, +y, +z) for y, (+x, +z, -y) for z and (-y, +x, +z)\n"
+    "for x. Pixel (x, y), x to the right and y down, is the square [x, x + 1) x [y, y + 1);\n"
+    "the ray through the point (px, py) of the image has direction\n"
+    "forward + sx * right + sy * up with sx = (2 px / width - 1) tan(fov / 2) width / height\n"
+    "and sy = (1 - 2 py / height) tan(fov / 2). One sample per pixel is its centre\n"
+    "(x + 0.5, y + 0.5); --samples N casts N x N rays through the points\n"
+    "(x + (i + 0.5) / N, y + (j + 0.5) / N), i, j in 0..N-1, and averages their colours.\n"
+    "--ortho: parallel rays, direction forward, from eye + sx * right + sy * up with\n"
+    "sx = (2 px / width - 1) W / 2 and sy = (1 - 2 py / height) W height / (2 width), W the\n"
+    "view's width in world units (--ortho-width; by default the width at which the occupied\n"
+    "box's projection, about the view's centre, fills 95% of the view); nothing behind the\n"
+    "eye's plane is seen.\n"
     "\n"
-    "Shading: the face of the first solid cell a ray meets, Lambert lit by one directional\n"
-    "light from (0.3, 1, 0.5) plus 20% ambient, faces tinted by their axis (x warm,\n"
-    "z cool); pixels that hit nothing have the background colour (236, 239, 244). The output\n"
-    "is a pure function of the inputs and the options.\n"
+    "Default camera: the occupied box (the tight box of the solid cells at --lod) is seen\n"
+    "from the direction 0.55 right + 0.45 up + 1 front of the --up frame (front, right and\n"
+    "above, orbiting the up axis). Perspective: the eye is placed, on that line of sight,\n"
+    "where the box's corners fill 95% of the view along one dimension and are centred along\n"
+    "both, and the target is the point of the axis at the depth of the box's centre. Ortho:\n"
+    "the target is the box's centre. A given --eye or --target replaces its default: the\n"
+    "default target is then the box's centre, and the default eye lies from the target in\n"
+    "the default direction, at the distance where the corners fill at most 95% of the\n"
+    "perspective view. The summary line prints the camera used, so a view can be repeated.\n"
+    "\n"
+    "Colours (--color): shade (default), Lambert of the face of the first solid cell a ray\n"
+    "meets, lit by one directional light from 0.3 right + 1 up + 0.5 front plus 20%\n"
+    "ambient, faces tinted by their axis (right warm, front cool); normal, unlit\n"
+    "0.5 + 0.5 * n per channel for the entry face's outward normal n along x, y, z (grey\n"
+    "when a ray starts inside a cell); height, the ramp blue, cyan, green, yellow, red over\n"
+    "the occupied box's extent along the up axis at the hit cell's centre, lit as shade;\n"
+    "refcount, the same ramp by the effective reference count c of the hit cell's ancestor\n"
+    "node of height --refcount-height H (default max(2, lod + 1)): the number of times that\n"
+    "subtree occurs in the scene, as the lossy pass counts it. t = ln c / ln cmax, cmax the\n"
+    "largest count among the nodes of height H, and the colour is the ramp at 1 - t: red\n"
+    "for a subtree that occurs once, blue for the most shared; lit as shade. Pixels that\n"
+    "hit nothing have the background colour (236, 239, 244). The output is a pure function\n"
+    "of the inputs and the options.\n"
     "\n"
     "--compare B: the same rays are cast in B, in the voxel coordinates of FILE (the levels\n"
-    "must be equal). A pixel is changed when one scene is hit and the other not, or both are\n"
-    "hit in different cells; changed pixels are red (green = blue = 0, shaded by the nearer\n"
-    "hit), the others are shaded from FILE.\n"
+    "must be equal). A ray is changed when one scene is hit and the other not, or both are\n"
+    "hit in different cells; changed rays are red (green = blue = 0, shaded by the nearer\n"
+    "hit), the others are coloured from FILE; a pixel counts as changed when any of its\n"
+    "rays is.\n"
     "\n"
-    "Exit status: 0 written, 1 a file could not be read or written or the levels differ,\n"
-    "2 usage error. On failure no file is left at the output path.";
+    "A progress bar of the rows rendered is drawn on a terminal (not with -q, not when\n"
+    "stderr is piped). Exit status: 0 written, 1 a file could not be read or written or the\n"
+    "levels differ, 2 usage error, 130 interrupted (Ctrl-C). On failure no file is left at\n"
+    "the output path.";
 
 }  // namespace
 
@@ -339,7 +505,18 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(1, kMaxImageSide));
   app.add_option("--eye", o.eye, "Camera position x y z in world coordinates")->expected(3);
   app.add_option("--target", o.target, "Point looked at, x y z in world coordinates")->expected(3);
+  app.add_option("--up", o.up, "World up axis of the camera: x, y or z (default y)");
   app.add_option("--fov", o.fov, "Vertical field of view in degrees, in (0, 180) (default 40)");
+  app.add_flag("--ortho", o.ortho, "Orthographic projection: parallel rays (see above)");
+  app.add_option("--ortho-width", o.orthoWidth,
+                 "With --ortho: the view's width in world units (default: framed, see above)");
+  app.add_option("--samples", o.samples,
+                 "N x N rays per pixel on a regular grid, colours averaged, N in 1..16 "
+                 "(default 1)");
+  app.add_option("--color", o.color, "Colours: shade, normal, height or refcount (see above)");
+  app.add_option("--refcount-height", o.refcountHeight,
+                 "With --color refcount: the height H of the nodes counted, in\n"
+                 "max(2, lod + 1)..levels (default the lowest, max(2, lod + 1))");
   app.add_option("--lod", o.lod,
                  "Level of detail H in 0..levels: cells of 2^H voxels a side, solid when any\n"
                  "voxel inside is; only the part of the file these need is read (default 0)")
@@ -353,9 +530,10 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(0, 4096));
   app::addInputOptions(app, o.in);
   app.add_flag("--stats", o.stats, "Print the rays cast, seconds and rays/s (even with -q)");
-  app.add_flag("-q,--quiet", o.quiet, "No summary line");
+  app.add_flag("-q,--quiet", o.quiet, "No summary line, no progress bar");
   app.set_version_flag("--version", app::versionLine(program));
   if (int rc = app::parseCommandLine(app, argc, argv); rc >= 0) return rc;
+  app::installInterruptHandlers();  // Ctrl-C stops at the next batch of rays
 
   if (!endsWithPng(o.output)) return usage(program, "output '" + o.output + "' must end in .png");
   if (!(o.fov > 0.0 && o.fov < 180.0))
@@ -364,6 +542,24 @@ int main(int argc, char** argv) {
     return usage(program, "--eye and --target must be finite");
   if (o.eye.size() == 3 && o.target.size() == 3 && o.eye == o.target)
     return usage(program, "--eye and --target must differ");
+  UpFrame frame;
+  if (!makeUpFrame(o.up, &frame)) return usage(program, "--up " + o.up + ": must be x, y or z");
+  if (o.samples < 1 || o.samples > kMaxSamples) {
+    return usage(program, "--samples " + std::to_string(o.samples) + " is outside 1.." +
+                              std::to_string(kMaxSamples));
+  }
+  ColorMode mode;
+  if (!parseColorMode(o.color, &mode))
+    return usage(program, "--color " + o.color + ": must be shade, normal, height or refcount");
+  if (app.count("--refcount-height") > 0 && mode != ColorMode::kRefcount)
+    return usage(program, "--refcount-height needs --color refcount");
+  if (app.count("--ortho-width") > 0) {
+    if (!o.ortho) return usage(program, "--ortho-width needs --ortho");
+    if (!(std::isfinite(o.orthoWidth) && o.orthoWidth > 0)) {
+      return usage(program, "--ortho-width " + detail::formatNumber(o.orthoWidth) +
+                                " must be finite and positive");
+    }
+  }
   std::vector<io::SceneFormat> formats;
   for (const std::string& p : {o.input, o.compare}) {
     if (p.empty()) continue;
@@ -377,6 +573,17 @@ int main(int argc, char** argv) {
   if (!scene) return app::fail(program, scene.status());
   if (!usageError.empty()) return usage(program, usageError);
   std::optional<DagView> view = std::move(scene->view);
+  const int refcountHeight =
+      o.refcountHeight >= 0 ? o.refcountHeight : std::min(std::max(2, o.lod + 1), scene->levels);
+  if (mode == ColorMode::kRefcount) {
+    const int lowest = std::max(2, o.lod + 1);
+    if (refcountHeight < lowest || refcountHeight > scene->levels) {
+      return usage(program, "--refcount-height " + std::to_string(refcountHeight) + " is outside " +
+                                std::to_string(lowest) + ".." + std::to_string(scene->levels) +
+                                " (from max(2, lod + 1) to the " + std::to_string(scene->levels) +
+                                " levels of " + o.input + ")");
+    }
+  }
   std::optional<DagView> other;
   if (!o.compare.empty()) {
     Result<Scene> second = openScene(o.compare, o, usageError);
@@ -391,67 +598,137 @@ int main(int argc, char** argv) {
     other = std::move(second->view);
   }
 
-  // The default camera frames the occupied box.
-  std::array<uint32_t, 3> boxLo, boxHi;
-  occupiedBox(*view, boxLo, boxHi);
-  const V3 worldLo = view->voxelToWorld({double(boxLo[0]), double(boxLo[1]), double(boxLo[2])});
-  const V3 worldHi = view->voxelToWorld({double(boxHi[0]), double(boxHi[1]), double(boxHi[2])});
-  const V3 target = o.target.size() == 3 ? V3{o.target[0], o.target[1], o.target[2]}
-                                         : scale(add(worldLo, worldHi), 0.5);
-  V3 eye;
-  if (o.eye.size() == 3) {
-    eye = {o.eye[0], o.eye[1], o.eye[2]};
-    if (eye == target) return usage(program, "--eye is the target point; give another --eye");
-  } else {
-    const V3 back = normalized(kDefaultViewDirection);
-    eye = add(
-        target,
-        scale(back, frameDistance(makeCamera(add(target, back), target, o.fov, o.width, o.height),
-                                  worldLo, worldHi)));
+  // The occupied box at --lod (the whole scene when it is empty).
+  VoxelBox box = view->occupiedBox(o.lod);
+  if (box.lo == box.hi) {
+    const uint32_t side = uint32_t{1} << view->levels();
+    box.hi = {side, side, side};
   }
-  const Camera camera = makeCamera(eye, target, o.fov, o.width, o.height);
+  const V3 worldLo = view->voxelToWorld({double(box.lo[0]), double(box.lo[1]), double(box.lo[2])});
+  const V3 worldHi = view->voxelToWorld({double(box.hi[0]), double(box.hi[1]), double(box.hi[2])});
+  const V3 centre = scale(add(worldLo, worldHi), 0.5);
+  const V3 back = normalized(frame.toWorld(kDefaultViewDirection));
+  Camera camera;
+  if (o.eye.size() != 3 && o.target.size() != 3 && !o.ortho) {
+    camera = makeCamera(add(centre, back), centre, o.fov, o.width, o.height, frame);
+    fitPerspective(camera, worldLo, worldHi);
+  } else {
+    const V3 target = o.target.size() == 3 ? V3{o.target[0], o.target[1], o.target[2]} : centre;
+    V3 eye;
+    if (o.eye.size() == 3) {
+      eye = {o.eye[0], o.eye[1], o.eye[2]};
+      if (eye == target) return usage(program, "--eye is the target point; give another --eye");
+    } else {
+      const Camera towards = makeCamera(add(target, back), target, o.fov, o.width, o.height, frame);
+      eye = add(target, scale(back, frameDistance(towards, worldLo, worldHi)));
+    }
+    camera = makeCamera(eye, target, o.fov, o.width, o.height, frame);
+  }
+  if (o.ortho) {
+    camera.ortho = true;
+    camera.halfWidth =
+        (o.orthoWidth > 0 ? o.orthoWidth : orthoFrameWidth(camera, worldLo, worldHi)) / 2;
+  }
 
+  Shader shader;
+  shader.mode = mode;
+  shader.frame = frame;
+  shader.light = normalized(frame.toWorld(normalized(kLightDirection)));
+  shader.lod = o.lod;
+  shader.heightLo = box.lo[frame.upAxis];
+  shader.heightHi = box.hi[frame.upAxis];
+  std::vector<NodeCount> counts;
+  if (mode == ColorMode::kRefcount) {
+    Result<std::vector<NodeCount>> c = view->referenceCounts(refcountHeight);
+    if (!c)
+      return app::fail(program, Status(c.status().code(), o.input + ": " + c.status().message()));
+    counts = std::move(c).value();
+    uint64_t most = 1;
+    for (const NodeCount& n : counts) most = std::max(most, n.count);
+    shader.counts = &counts;
+    shader.logMaxCount = std::log(static_cast<double>(most));
+  }
+
+  // Rays in batches of whole pixels, each pixel's samples together.
+  const int n = o.samples;
+  const size_t perPixel = static_cast<size_t>(n) * static_cast<size_t>(n);
   const size_t pixels = static_cast<size_t>(o.width) * static_cast<size_t>(o.height);
+  const size_t batchPixels = std::min(pixels, std::max<size_t>(1, kRaysPerBatch / perPixel));
   std::vector<uint8_t> rgb(pixels * 3);
-  std::vector<Ray> rays(std::min(pixels, kRaysPerBatch));
+  std::vector<Ray> rays(batchPixels * perPixel);
   std::vector<RayHit> hits(rays.size()), otherHits(other ? rays.size() : 0);
-  const V3 origin = view->worldToVoxel(eye);
+  RayCastOptions cast{o.lod, o.threads};
+  if (mode == ColorMode::kRefcount) cast.nodeHeight = refcountHeight;
+  RayCastOptions castOther{o.lod, o.threads};
+  const double backgroundColour[3] = {kBackground[0] / 255.0, kBackground[1] / 255.0,
+                                      kBackground[2] / 255.0};
+  app::ProgressBar bar(!o.quiet);
   double traceSeconds = 0;
   uint64_t raysCast = 0, changed = 0;
-  for (size_t first = 0; first < pixels; first += rays.size()) {
-    const size_t count = std::min(rays.size(), pixels - first);
+  for (size_t first = 0; first < pixels; first += batchPixels) {
+    const size_t count = std::min(batchPixels, pixels - first);
     for (size_t i = 0; i < count; ++i) {
       const int x = static_cast<int>((first + i) % static_cast<size_t>(o.width));
       const int y = static_cast<int>((first + i) / static_cast<size_t>(o.width));
-      Ray& r = rays[i];
-      r.origin = origin;
-      r.direction = sub(view->worldToVoxel(add(eye, camera.direction(x, y))), origin);
-    }
-    const Clock::time_point start = Clock::now();
-    view->castRays(rays.data(), count, hits.data(), {o.lod, o.threads});
-    if (other) other->castRays(rays.data(), count, otherHits.data(), {o.lod, o.threads});
-    traceSeconds += std::chrono::duration<double>(Clock::now() - start).count();
-    raysCast += other ? 2 * count : count;
-    for (size_t i = 0; i < count; ++i) {
-      uint8_t* px = rgb.data() + 3 * (first + i);
-      const RayHit& a = hits[i];
-      if (other && !sameHit(a, otherHits[i])) {
-        const RayHit& b = otherHits[i];
-        shade(a.hit && (!b.hit || a.t <= b.t) ? a : b, true, px);
-        ++changed;
-      } else if (a.hit) {
-        shade(a, false, px);
-      } else {
-        std::copy(kBackground, kBackground + 3, px);
+      for (size_t s = 0; s < perPixel; ++s) {
+        const double px = x + (static_cast<double>(s % n) + 0.5) / n;
+        const double py = y + (static_cast<double>(s / n) + 0.5) / n;
+        const V3 from = camera.origin(px, py);
+        Ray& r = rays[i * perPixel + s];
+        r.origin = view->worldToVoxel(from);
+        r.direction = sub(view->worldToVoxel(add(from, camera.direction(px, py))), r.origin);
       }
     }
+    const size_t cast_count = count * perPixel;
+    const Clock::time_point start = Clock::now();
+    view->castRays(rays.data(), cast_count, hits.data(), cast);
+    if (other) other->castRays(rays.data(), cast_count, otherHits.data(), castOther);
+    traceSeconds += std::chrono::duration<double>(Clock::now() - start).count();
+    raysCast += other ? 2 * cast_count : cast_count;
+    for (size_t i = 0; i < count; ++i) {
+      double sum[3] = {0, 0, 0};
+      bool pixelChanged = false;
+      for (size_t s = 0; s < perPixel; ++s) {
+        const size_t k = i * perPixel + s;
+        const RayHit& a = hits[k];
+        double c[3];
+        if (other && !sameHit(a, otherHits[k])) {
+          const RayHit& b = otherHits[k];
+          shader.colour(a.hit && (!b.hit || a.t <= b.t) ? a : b, true, c);
+          pixelChanged = true;
+        } else if (a.hit) {
+          shader.colour(a, false, c);
+        } else {
+          std::copy(backgroundColour, backgroundColour + 3, c);
+        }
+        for (int ch = 0; ch < 3; ++ch) sum[ch] += c[ch];
+      }
+      uint8_t* px = rgb.data() + 3 * (first + i);
+      for (int ch = 0; ch < 3; ++ch) px[ch] = to8(sum[ch] / static_cast<double>(perPixel));
+      changed += pixelChanged;
+    }
+    const size_t rowsDone = (first + count) / static_cast<size_t>(o.width);
+    bar.update({"render", rowsDone, static_cast<uint64_t>(o.height), 0});
+    if (app::interrupted()) {
+      bar.finish();
+      return app::fail(program, cancelled("rendering interrupted"));
+    }
   }
+  bar.finish();
 
   if (Status s = writePng(o.output, rgb, o.width, o.height); !s) return app::fail(program, s);
   if (!o.quiet) {
     std::cout << o.output << ": " << o.width << "x" << o.height << ", lod " << o.lod << ", --eye "
-              << vecText(eye) << " --target " << vecText(target) << " --fov "
-              << detail::formatNumber(o.fov);
+              << vecText(camera.eye) << " --target " << vecText(camera.target) << " --up "
+              << frame.name;
+    if (camera.ortho) {
+      std::cout << " --ortho --ortho-width " << detail::formatNumber(2 * camera.halfWidth);
+    } else {
+      std::cout << " --fov " << detail::formatNumber(o.fov);
+    }
+    if (n > 1) std::cout << " --samples " << n;
+    if (mode != ColorMode::kShade) std::cout << " --color " << o.color;
+    if (mode == ColorMode::kRefcount) std::cout << " --refcount-height " << refcountHeight;
     if (other) std::cout << ", " << changed << " of " << pixels << " pixels changed (red)";
     std::cout << "\n";
   }

@@ -1,8 +1,13 @@
 // lsvdag-render run as a program: a golden image, what pixels must show,
-// --compare, --lod, determinism, and errors that leave no file behind.
+// --compare, --lod, determinism, the up axis, ortho, supersampling, the
+// default framing, the colour modes, Ctrl-C, and errors that leave no file
+// behind.
+#include <fcntl.h>
 #include <gtest/gtest.h>
 #include <png.h>
+#include <signal.h>
 #include <sys/stat.h>
+#include <sys/wait.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -188,6 +193,125 @@ AppRun render(const std::string& scene, const std::string& out, const Camera& ca
   return runApp(kRender, args);
 }
 
+// The pixels that are not background: their bounding rectangle, [x0, x1) x [y0, y1).
+struct Bounds {
+  int x0 = 1 << 30, y0 = 1 << 30, x1 = 0, y1 = 0;
+  int count = 0;
+};
+Bounds shadedBounds(const Image& img) {
+  Bounds b;
+  for (int y = 0; y < img.height; ++y) {
+    for (int x = 0; x < img.width; ++x) {
+      if (img.at(x, y) == kBackground) continue;
+      ++b.count;
+      b.x0 = std::min(b.x0, x);
+      b.y0 = std::min(b.y0, y);
+      b.x1 = std::max(b.x1, x + 1);
+      b.y1 = std::max(b.y1, y + 1);
+    }
+  }
+  return b;
+}
+
+// The default framing: the scene (a solid box here, so its occupied box) lies
+// inside the frame, its border is background, and it covers at least 80 % of
+// the width or the height.
+void expectFramed(const Image& img, const std::string& what) {
+  const Bounds b = shadedBounds(img);
+  ASSERT_GT(b.count, 0) << what;
+  EXPECT_GE(b.x0, 1) << what;
+  EXPECT_GE(b.y0, 1) << what;
+  EXPECT_LE(b.x1, img.width - 1) << what;
+  EXPECT_LE(b.y1, img.height - 1) << what;
+  const bool fills = b.x1 - b.x0 >= 0.8 * img.width || b.y1 - b.y0 >= 0.8 * img.height;
+  EXPECT_TRUE(fills) << what << ": shaded " << b.x0 << ".." << b.x1 << " x " << b.y0 << ".." << b.y1
+                     << " of " << img.width << "x" << img.height;
+}
+
+int differingPixels(const Image& a, const Image& b) {
+  if (a.width != b.width || a.height != b.height) return -1;
+  int n = 0;
+  for (int y = 0; y < a.height; ++y)
+    for (int x = 0; x < a.width; ++x) n += a.at(x, y) != b.at(x, y);
+  return n;
+}
+
+// The arguments after "--eye" of a summary line: the camera to repeat.
+std::vector<std::string> summaryCamera(const std::string& out) {
+  const size_t at = out.find("--eye ");
+  std::vector<std::string> args;
+  if (at == std::string::npos) return args;
+  std::string rest = out.substr(at, out.find_first_of(",\n", at) - at);
+  size_t i = 0;
+  while (i < rest.size()) {
+    const size_t j = rest.find(' ', i);
+    args.push_back(rest.substr(i, j == std::string::npos ? std::string::npos : j - i));
+    if (j == std::string::npos) break;
+    i = j + 1;
+  }
+  return args;
+}
+
+// A floor, a pillar and a stepped pyramid (the golden scene).
+std::vector<Voxel> landscape() {
+  std::vector<Voxel> v = box({0, 0, 0}, {16, 2, 16});
+  for (const Voxel& p : box({2, 2, 2}, {5, 11, 5})) v.push_back(p);
+  for (uint32_t s = 0; s < 4; ++s)
+    for (const Voxel& p : box({7 + s, 2 + s, 7 + s}, {15 - s, 3 + s, 15 - s})) v.push_back(p);
+  return v;
+}
+
+// The scene turned so that its +y goes to +z (--up z: (x, y, z) -> (x, -z, y))
+// or to +x (--up x: (x, y, z) -> (y, -x, z)), in the 16^3 grid.
+std::vector<Voxel> turned(const std::vector<Voxel>& v, char up) {
+  constexpr uint32_t kLast = (1u << kLevels) - 1;
+  std::vector<Voxel> out;
+  for (const Voxel& p : v) {
+    out.push_back(up == 'z' ? Voxel{p[0], kLast - p[2], p[1]} : Voxel{p[1], kLast - p[0], p[2]});
+  }
+  return out;
+}
+
+// The colour ramp of --color height and refcount, as --help gives it.
+std::array<double, 3> rampAt(double t) {
+  constexpr double kStops[5][3] = {{0.17, 0.32, 0.76},
+                                   {0.15, 0.70, 0.80},
+                                   {0.35, 0.75, 0.30},
+                                   {0.95, 0.85, 0.25},
+                                   {0.85, 0.25, 0.15}};
+  const double x = std::clamp(t, 0.0, 1.0) * 4;
+  const int i = std::min(3, static_cast<int>(x));
+  const double f = x - i;
+  std::array<double, 3> c{};
+  for (int k = 0; k < 3; ++k) c[k] = kStops[i][k] + f * (kStops[i + 1][k] - kStops[i][k]);
+  return c;
+}
+
+// Lambert intensity of a face with outward normal along +axis (sign +1) or
+// -axis, lit from 0.3 right + 1 up + 0.5 front of --up y with 20 % ambient.
+double intensity(int axis, int sign) {
+  const double light[3] = {0.3, 1.0, 0.5};
+  const double len = std::sqrt(0.3 * 0.3 + 1.0 + 0.25);
+  return 0.2 + 0.8 * std::max(0.0, sign * light[axis] / len);
+}
+
+Rgb to8(const std::array<double, 3>& c, double scale) {
+  Rgb out{};
+  for (int k = 0; k < 3; ++k)
+    out[k] = static_cast<uint8_t>(std::lround(255 * std::clamp(c[k] * scale, 0.0, 1.0)));
+  return out;
+}
+
+bool near(const Rgb& a, const Rgb& b) {
+  for (int k = 0; k < 3; ++k)
+    if (std::abs(int{a[k]} - int{b[k]}) > 1) return false;
+  return true;
+}
+
+std::string rgbText(const Rgb& c) {
+  return "(" + std::to_string(c[0]) + "," + std::to_string(c[1]) + "," + std::to_string(c[2]) + ")";
+}
+
 // A block of voxels [4, 12)^3 seen straight along -z from a little off its axis.
 const Voxel kBlockLo = {4, 4, 4}, kBlockHi = {12, 12, 12};
 const Camera kFront = {{12.03, 22.07, 40.0}, {12.03, 22.07, 32.0}, 40, 64, 48};
@@ -195,8 +319,29 @@ const Camera kFront = {{12.03, 22.07, 40.0}, {12.03, 22.07, 32.0}, 40, 64, 48};
 TEST(RenderCli, HelpDocumentsCameraAndCompareRule) {
   AppRun r = runApp(kRender, {"--help"});
   EXPECT_EQ(r.exitCode, 0);
-  for (const char* part : {"--eye", "--target", "--fov", "--lod", "--compare", "--stats",
-                           "--threads", "(x + 0.5, y + 0.5)", "red", "different cells"}) {
+  for (const char* part : {"--eye",
+                           "--target",
+                           "--fov",
+                           "--lod",
+                           "--compare",
+                           "--stats",
+                           "--threads",
+                           "(x + 0.5, y + 0.5)",
+                           "red",
+                           "different cells",
+                           "--up",
+                           "--ortho",
+                           "--ortho-width",
+                           "--samples",
+                           "(x + (i + 0.5) / N, y + (j + 0.5) / N)",
+                           "--color",
+                           "shade",
+                           "normal",
+                           "height",
+                           "refcount",
+                           "--refcount-height",
+                           "ln c / ln cmax",
+                           "130 interrupted"}) {
     EXPECT_TRUE(has(r.out, part)) << part;
   }
   r = runApp(kRender, {"--version"});
@@ -417,22 +562,13 @@ TEST(RenderCli, DefaultCameraFramesTheSceneAndStatsPrintRays) {
   AppRun r = runApp(kRender, {scene, "-o", out, "--width", "80", "--height", "60", "--stats"});
   ASSERT_EQ(r.exitCode, 0) << r.err;
   EXPECT_TRUE(has(r.out, out + ": 80x60, lod 0, --eye ")) << r.out;
-  EXPECT_TRUE(has(r.out, "--target 12 22 32 --fov 40")) << r.out;
+  EXPECT_TRUE(has(r.out, " --up y --fov 40\n")) << r.out;
   EXPECT_TRUE(has(r.out, "rays 4800 ")) << r.out;
   EXPECT_TRUE(has(r.out, " rays/s ")) << r.out;
   const Image img = readPng(out);
   ASSERT_EQ(img.width, 80);
-  // The block is in the middle, and the border of the image is background.
   EXPECT_NE(img.at(40, 30), kBackground);
-  int shaded = 0;
-  for (int y = 0; y < img.height; ++y) {
-    for (int x = 0; x < img.width; ++x) {
-      const bool border = x == 0 || y == 0 || x == img.width - 1 || y == img.height - 1;
-      EXPECT_TRUE(!border || img.at(x, y) == kBackground) << x << "," << y;
-      shaded += img.at(x, y) != kBackground;
-    }
-  }
-  EXPECT_GT(shaded, img.width * img.height / 8);
+  expectFramed(img, "block");
   // Quiet with --stats prints only the stats line.
   r = runApp(kRender, {scene, "-o", out, "-q", "--stats", "--width", "8", "--height", "8"});
   ASSERT_EQ(r.exitCode, 0) << r.err;
@@ -473,6 +609,27 @@ TEST(RenderCli, BadInputsAndOptionsFailCleanlyAndLeaveNoFile) {
       {{scene, "-o", out, "--eye", "1", "2"}, 2, "--eye"},
       {{scene, "-o", out, "--eye", "1", "inf", "2"}, 2, "finite"},
       {{scene, "-o", out, "-j", "-2"}, 2, "--threads"},
+      {{scene, "-o", out, "--up", "w"}, 2, "--up w: must be x, y or z"},
+      {{scene, "-o", out, "--up", "-y"}, 2, "--up -y: must be x, y or z"},
+      {{scene, "-o", out, "--samples", "0"}, 2, "--samples 0 is outside 1..16"},
+      {{scene, "-o", out, "--samples", "17"}, 2, "--samples 17 is outside 1..16"},
+      {{scene, "-o", out, "--samples", "two"}, 2, "--samples"},
+      {{scene, "-o", out, "--color", "foo"},
+       2,
+       "--color foo: must be shade, normal, height or refcount"},
+      {{scene, "-o", out, "--ortho-width", "3"}, 2, "--ortho-width needs --ortho"},
+      {{scene, "-o", out, "--ortho", "--ortho-width", "0"}, 2, "--ortho-width 0 must be"},
+      {{scene, "-o", out, "--ortho", "--ortho-width", "inf"}, 2, "--ortho-width inf must be"},
+      {{scene, "-o", out, "--refcount-height", "3"}, 2, "--refcount-height needs --color refcount"},
+      {{scene, "-o", out, "--color", "refcount", "--refcount-height", "5"},
+       2,
+       "--refcount-height 5 is outside 2..4"},
+      {{scene, "-o", out, "--color", "refcount", "--refcount-height", "1"},
+       2,
+       "--refcount-height 1 is outside 2..4"},
+      {{scene, "-o", out, "--color", "refcount", "--lod", "2", "--refcount-height", "2"},
+       2,
+       "--refcount-height 2 is outside 3..4"},
       {{scene, "-o", dir.file("out.ppm")}, 2, "must end in .png"},
       {{scene}, 2, "--output is required"},
       {{scene, "-o", out, "--frobnicate"}, 2, "frobnicate"},
@@ -508,6 +665,342 @@ TEST(RenderCli, FailureKeepsAnExistingOutputUntouched) {
   EXPECT_TRUE(has(r.err, "sub.png")) << r.err;
   for (const std::string& n : listDir(dir.path()))
     EXPECT_TRUE(n == "keep.png" || n == "sub.png" || n.find(".png") == std::string::npos) << n;
+}
+
+TEST(RenderCli, DefaultFramingFillsTheFrameForAnyUpAxisAndProjection) {
+  TempDir dir;
+  // The block, a flat slab off the centre and a small box in a corner: the
+  // occupied box is found tightly and framed wherever it is.
+  const std::vector<std::pair<std::string, std::vector<Voxel>>> scenes = {
+      {"block", box(kBlockLo, kBlockHi)},
+      {"slab", box({1, 9, 2}, {15, 11, 14})},
+      {"corner", box({12, 1, 13}, {15, 3, 16})}};
+  for (const auto& [name, voxels] : scenes) {
+    const std::string scene = writeScene(dir, name + ".lsvdag", voxels);
+    for (const char* up : {"x", "y", "z"}) {
+      for (bool ortho : {false, true}) {
+        const std::string what = name + " --up " + up + (ortho ? " --ortho" : "");
+        const std::string out = dir.file(name + up + (ortho ? "o" : "p") + ".png");
+        std::vector<std::string> args = {scene,      "-o", out,    "--width", "80",
+                                         "--height", "60", "--up", up};
+        if (ortho) args.push_back("--ortho");
+        AppRun r = runApp(kRender, args);
+        ASSERT_EQ(r.exitCode, 0) << what << ": " << r.err;
+        EXPECT_TRUE(has(r.out, std::string(" --up ") + up)) << r.out;
+        EXPECT_EQ(has(r.out, " --ortho --ortho-width "), ortho) << r.out;
+        expectFramed(readPng(out), what);
+      }
+    }
+  }
+}
+
+TEST(RenderCli, TheSummaryCameraRepeatsTheSameImage) {
+  TempDir dir;
+  const std::string scene = writeScene(dir, "land.lsvdag", landscape());
+  const std::vector<std::vector<std::string>> options = {
+      {}, {"--ortho"}, {"--up", "z"}, {"--up", "x", "--ortho", "--samples", "2"}};
+  for (const std::vector<std::string>& extra : options) {
+    const std::string first = dir.file("first.png"), again = dir.file("again.png");
+    std::vector<std::string> args = {scene, "-o", first, "--width", "72", "--height", "40"};
+    args.insert(args.end(), extra.begin(), extra.end());
+    AppRun r = runApp(kRender, args);
+    ASSERT_EQ(r.exitCode, 0) << r.err;
+    std::vector<std::string> repeat = {scene, "-o", again, "--width", "72", "--height", "40"};
+    const std::vector<std::string> camera = summaryCamera(r.out);
+    ASSERT_GE(camera.size(), 9u) << r.out;
+    repeat.insert(repeat.end(), camera.begin(), camera.end());
+    AppRun r2 = runApp(kRender, repeat);
+    ASSERT_EQ(r2.exitCode, 0) << r2.err;
+    EXPECT_EQ(readBytes(again), readBytes(first)) << r.out;
+  }
+}
+
+TEST(RenderCli, UpAxisZOrXOfATurnedSceneGivesTheImageOfUpY) {
+  TempDir dir;
+  const std::vector<Voxel> land = landscape();
+  const std::string upright = writeScene(dir, "y.lsvdag", land);
+  const std::string yImage = dir.file("y.png");
+  ASSERT_EQ(runApp(kRender, {upright, "-o", yImage, "--width", "96", "--height", "64"}).exitCode,
+            0);
+  const Image reference = readPng(yImage);
+  for (const char* up : {"z", "x"}) {
+    SCOPED_TRACE(std::string("--up ") + up);
+    const std::string scene = writeScene(dir, std::string(up) + ".lsvdag", turned(land, up[0]));
+    for (bool ortho : {false, true}) {
+      const std::string out = dir.file(std::string(up) + (ortho ? "o" : "p") + ".png");
+      std::vector<std::string> args = {scene,      "-o", out,    "--width", "96",
+                                       "--height", "64", "--up", up};
+      if (ortho) args.push_back("--ortho");
+      AppRun r = runApp(kRender, args);
+      ASSERT_EQ(r.exitCode, 0) << r.err;
+      Image want = reference;
+      if (ortho) {
+        const std::string o = dir.file("yo.png");
+        ASSERT_EQ(runApp(kRender, {upright, "-o", o, "--width", "96", "--height", "64", "--ortho"})
+                      .exitCode,
+                  0);
+        want = readPng(o);
+      }
+      // The same picture, pixel for pixel.
+      const Image img = readPng(out);
+      EXPECT_EQ(differingPixels(img, want), 0) << "ortho " << ortho;
+    }
+    // Without --up the turned scene is seen from elsewhere: a different picture.
+    const std::string plain = dir.file(std::string(up) + "-plain.png");
+    ASSERT_EQ(runApp(kRender, {scene, "-o", plain, "--width", "96", "--height", "64"}).exitCode, 0);
+    EXPECT_GT(differingPixels(readPng(plain), reference), 96 * 64 / 10);
+  }
+}
+
+TEST(RenderCli, OrthoShowsAFrontFaceAsAnExactRectangleAtAnyDistance) {
+  TempDir dir;
+  const std::string scene = writeScene(dir, "block.lsvdag", box(kBlockLo, kBlockHi));
+  // Looking along -z at the block's front face, x in [11, 13), y in [21, 23):
+  // 64 pixels over 4 world units, so 16 pixels a unit and the face 32 x 32
+  // pixels, from pixel (16, 8), whatever the eye's distance.
+  std::string first;
+  for (const char* z : {"34", "40", "90"}) {
+    const std::string out = dir.file(std::string("o") + z + ".png");
+    AppRun r =
+        runApp(kRender, {scene, "-o", out, "-q", "--width", "64", "--height", "48", "--eye", "12",
+                         "22", z, "--target", "12", "22", "32", "--ortho", "--ortho-width", "4"});
+    ASSERT_EQ(r.exitCode, 0) << r.err;
+    const Image img = readPng(out);
+    ASSERT_EQ(img.width, 64);
+    const Rgb face = img.at(32, 24);
+    ASSERT_NE(face, kBackground);
+    for (int y = 0; y < img.height; ++y) {
+      for (int x = 0; x < img.width; ++x) {
+        const bool inside = x >= 16 && x < 48 && y >= 8 && y < 40;
+        EXPECT_EQ(img.at(x, y), inside ? face : kBackground) << "z " << z << ": " << x << "," << y;
+      }
+    }
+    if (first.empty()) first = readBytes(out);
+    EXPECT_EQ(readBytes(out), first) << "z " << z;
+  }
+  // A pinhole at the same places sees the face smaller the farther it is.
+  int previous = 64 * 48;
+  for (const char* z : {"36", "40", "90"}) {
+    const std::string out = dir.file(std::string("p") + z + ".png");
+    ASSERT_EQ(runApp(kRender, {scene, "-o", out, "-q", "--width", "64", "--height", "48", "--eye",
+                               "12", "22", z, "--target", "12", "22", "32"})
+                  .exitCode,
+              0);
+    const int shaded = shadedBounds(readPng(out)).count;
+    EXPECT_LT(shaded, previous) << "z " << z;
+    previous = shaded;
+  }
+}
+
+TEST(RenderCli, SamplesAverageEdgePixelsAndKeepFlatInteriors) {
+  TempDir dir;
+  const std::string scene = writeScene(dir, "block.lsvdag", box(kBlockLo, kBlockHi));
+  const std::string one = dir.file("one.png"), four = dir.file("four.png");
+  ASSERT_EQ(render(scene, one, kFront).exitCode, 0);
+  AppRun r = render(scene, four, kFront, {"--samples", "4", "--stats"});
+  ASSERT_EQ(r.exitCode, 0) << r.err;
+  EXPECT_TRUE(has(r.out, "rays " + std::to_string(16 * 64 * 48) + " ")) << r.out;
+  const Image a = readPng(one), img = readPng(four);
+  const Rgb front = a.at(32, 24);
+  ASSERT_NE(front, kBackground);
+  // Whether the ray through the image point (px, py) meets the block.
+  auto meets = [&](double px, double py) {
+    Camera c = kFront;
+    // Camera::direction() takes pixel indices and adds 0.5.
+    const V3 d = c.direction(0, 0);
+    const V3 dx = c.direction(1, 0), dy = c.direction(0, 1);
+    V3 at{};
+    for (int k = 0; k < 3; ++k)
+      at[k] = d[k] + (px - 0.5) * (dx[k] - d[k]) + (py - 0.5) * (dy[k] - d[k]);
+    return rayMeetsBox(c.eye, at, worldBox(kBlockLo, kBlockHi, 0));
+  };
+  int mixed = 0;
+  for (int y = 0; y < img.height; ++y) {
+    for (int x = 0; x < img.width; ++x) {
+      int corners = 0;
+      for (int k = 0; k < 4; ++k)
+        corners +=
+            meets(x + (k & 1) + (k & 1 ? -1e-3 : 1e-3), y + (k >> 1) + (k >> 1 ? -1e-3 : 1e-3));
+      const Rgb c = img.at(x, y);
+      if (corners == 4) {
+        EXPECT_EQ(c, front) << x << "," << y;
+      } else if (corners == 0) {
+        EXPECT_EQ(c, kBackground) << x << "," << y;
+      } else {
+        // A mix of k of 16 samples on the face and the rest on the background.
+        bool isMix = false;
+        for (int k = 0; k <= 16 && !isMix; ++k) {
+          Rgb m{};
+          for (int ch = 0; ch < 3; ++ch)
+            m[ch] = static_cast<uint8_t>(
+                std::lround((k * front[ch] + (16 - k) * kBackground[ch]) / 16.0));
+          isMix = near(c, m);
+        }
+        EXPECT_TRUE(isMix) << x << "," << y << " " << rgbText(c);
+        mixed += c != front && c != kBackground;
+      }
+    }
+  }
+  EXPECT_GT(mixed, 40);  // the outline: about 4 x 30 pixels
+  // One sample is the pixel centre: --samples 1 is the plain picture.
+  const std::string s1 = dir.file("s1.png");
+  ASSERT_EQ(render(scene, s1, kFront, {"--samples", "1"}).exitCode, 0);
+  EXPECT_EQ(readBytes(s1), readBytes(one));
+}
+
+TEST(RenderCli, ColorNormalShowsTheEntryFaceNormal) {
+  TempDir dir;
+  const std::string scene = writeScene(dir, "block.lsvdag", box(kBlockLo, kBlockHi));
+  const struct {
+    Camera cam;
+    Rgb colour;
+  } views[] = {{kFront, {128, 128, 255}},
+               {{{20.0, 22.07, 32.03}, {12.0, 22.07, 32.03}, 40, 64, 48}, {255, 128, 128}},
+               {{{4.0, 22.07, 32.03}, {12.0, 22.07, 32.03}, 40, 64, 48}, {0, 128, 128}},
+               {{{12.03, 15.0, 32.07}, {12.03, 22.0, 32.07}, 40, 64, 48}, {128, 0, 128}},
+               {{{12.03, 29.0, 32.07}, {12.03, 22.0, 32.07}, 40, 64, 48}, {128, 255, 128}}};
+  for (const auto& v : views) {
+    const std::string out = dir.file("n.png");
+    AppRun r = render(scene, out, v.cam, {"--color", "normal"});
+    ASSERT_EQ(r.exitCode, 0) << r.err;
+    const Image img = readPng(out);
+    EXPECT_EQ(img.at(32, 24), v.colour) << rgbText(img.at(32, 24));
+    EXPECT_EQ(img.at(0, 0), kBackground);
+  }
+}
+
+TEST(RenderCli, ColorHeightRampsAlongTheUpAxis) {
+  TempDir dir;
+  // Straight down onto the landscape, ortho: only top faces show, one colour
+  // per height. The occupied box spans y in [0, 11); a top face of cells at
+  // y = c has t = (c + 0.5) / 11: the floor c = 1, the pyramid's steps 2..5,
+  // the pillar 10.
+  const std::vector<double> cells = {1, 2, 3, 4, 5, 10};
+  const double lit = intensity(1, 1);
+  std::vector<Rgb> expected = {kBackground};
+  for (double c : cells) expected.push_back(to8(rampAt((c + 0.5) / 11), lit));
+  const std::vector<Voxel> land = landscape();
+  struct View {
+    char up;
+    std::vector<std::string> camera;
+  };
+  // In voxels the scene's centre is (8, 8, 8): world (12, 22, 32); for --up z
+  // the turned scene is seen from +z, for --up x from +x.
+  const View views[] = {{'y', {"--eye", "12", "26", "32", "--target", "12", "22", "32"}},
+                        {'z', {"--eye", "12", "22", "36", "--target", "12", "22", "32"}},
+                        {'x', {"--eye", "16", "22", "32", "--target", "12", "22", "32"}}};
+  for (const View& v : views) {
+    SCOPED_TRACE(std::string("--up ") + v.up);
+    const std::string scene =
+        writeScene(dir, std::string(1, v.up) + ".lsvdag", v.up == 'y' ? land : turned(land, v.up));
+    const std::string out = dir.file("h.png");
+    std::vector<std::string> args = {scene, "-o",       out,      "-q",      "--width",
+                                     "80",  "--height", "80",     "--ortho", "--ortho-width",
+                                     "5",   "--color",  "height", "--up",    std::string(1, v.up)};
+    args.insert(args.end(), v.camera.begin(), v.camera.end());
+    AppRun r = runApp(kRender, args);
+    ASSERT_EQ(r.exitCode, 0) << r.err;
+    const Image img = readPng(out);
+    std::vector<Rgb> seen;
+    for (int y = 0; y < img.height; ++y)
+      for (int x = 0; x < img.width; ++x)
+        if (std::find(seen.begin(), seen.end(), img.at(x, y)) == seen.end())
+          seen.push_back(img.at(x, y));
+    EXPECT_EQ(seen.size(), expected.size());
+    for (const Rgb& c : seen) {
+      EXPECT_TRUE(std::any_of(expected.begin(), expected.end(), [&](const Rgb& e) {
+        return near(c, e);
+      })) << rgbText(c);
+    }
+    // Low is blue, high is red.
+    EXPECT_GT(expected[1][2], expected[1][0]);
+    EXPECT_GT(expected.back()[0], expected.back()[2]);
+  }
+}
+
+TEST(RenderCli, ColorRefcountTellsASharedSubtreeFromAnUnsharedOne) {
+  TempDir dir;
+  // Three height-3 cubes (8^3 voxels) in the front half of the scene: P at
+  // corners (0, 0, 8) and (8, 0, 8), the same voxels, so one node referenced
+  // twice; Q at (0, 8, 8), unlike any other, referenced once.
+  std::vector<Voxel> v;
+  for (const Voxel& p : box({1, 1, 9}, {7, 7, 15})) v.push_back(p);
+  for (const Voxel& p : box({9, 1, 9}, {15, 7, 15})) v.push_back(p);
+  for (const Voxel& p : box({1, 9, 9}, {7, 15, 14})) v.push_back(p);
+  const std::string scene = writeScene(dir, "shared.lsvdag", v);
+  // Ortho along -z over the whole scene: 64 pixels over 5 units, 48 over 3.75.
+  const std::vector<std::string> camera = {
+      "--width", "64", "--height", "48",      "--eye",         "12", "22", "40", "--target",
+      "12",      "22", "32",       "--ortho", "--ortho-width", "5"};
+  const std::string out = dir.file("r.png");
+  std::vector<std::string> args = {scene, "-o", out, "--color", "refcount", "--refcount-height",
+                                   "3"};
+  args.insert(args.end(), camera.begin(), camera.end());
+  AppRun r = runApp(kRender, args);
+  ASSERT_EQ(r.exitCode, 0) << r.err;
+  EXPECT_TRUE(has(r.out, "--color refcount --refcount-height 3")) << r.out;
+  const Image img = readPng(out);
+  // Pixel (19, 36) shows P's first copy, (44, 36) its second, (19, 11) Q.
+  const Rgb p1 = img.at(19, 36), p2 = img.at(44, 36), q = img.at(19, 11);
+  const double lit = intensity(2, 1);
+  // Counts 2 and 1 of the largest 2: t = ln 2 / ln 2 = 1 for P (the ramp at
+  // 0, blue), t = 0 for Q (the ramp at 1, red).
+  EXPECT_TRUE(near(p1, to8(rampAt(0), lit))) << rgbText(p1);
+  EXPECT_EQ(p2, p1);
+  EXPECT_TRUE(near(q, to8(rampAt(1), lit))) << rgbText(q);
+  EXPECT_NE(q, p1);
+  // At the root's height every hit has the one count 1: all red.
+  args[6] = "4";
+  r = runApp(kRender, args);
+  ASSERT_EQ(r.exitCode, 0) << r.err;
+  const Image root = readPng(out);
+  EXPECT_EQ(root.at(19, 36), root.at(19, 11));
+  EXPECT_TRUE(near(root.at(19, 36), to8(rampAt(1), lit)));
+  // The default height is max(2, lod + 1).
+  args.resize(5);
+  args.insert(args.end(), camera.begin(), camera.end());
+  r = runApp(kRender, args);
+  ASSERT_EQ(r.exitCode, 0) << r.err;
+  EXPECT_TRUE(has(r.out, "--refcount-height 2")) << r.out;
+  args.push_back("--lod");
+  args.push_back("2");
+  r = runApp(kRender, args);
+  ASSERT_EQ(r.exitCode, 0) << r.err;
+  EXPECT_TRUE(has(r.out, "--refcount-height 3")) << r.out;
+}
+
+TEST(RenderCli, InterruptStopsTheRenderAndLeavesNoFile) {
+  for (int sig : {SIGINT, SIGTERM}) {
+    TempDir dir, logs;
+    const std::string scene = writeScene(logs, "block.lsvdag", box(kBlockLo, kBlockHi));
+    const std::string out = dir.file("big.png"), errPath = logs.file("err.txt");
+    // A billion rays on one thread: far longer than the wait below.
+    const std::vector<std::string> args = {kRender,    scene,  "-o",        out, "--width", "4000",
+                                           "--height", "4000", "--samples", "8", "-j",      "1"};
+    const pid_t pid = fork();
+    if (pid == 0) {
+      const int fd = open(errPath.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0600);
+      dup2(fd, STDERR_FILENO);
+      std::vector<char*> argv;
+      for (const std::string& a : args) argv.push_back(const_cast<char*>(a.c_str()));
+      argv.push_back(nullptr);
+      execv(kRender.c_str(), argv.data());
+      _exit(127);
+    }
+    usleep(500 * 1000);
+    kill(pid, sig);
+    int status = 0;
+    for (int i = 0; i < 300 && waitpid(pid, &status, WNOHANG) == 0; ++i) usleep(100 * 1000);
+    if (waitpid(pid, &status, WNOHANG) == 0) {
+      kill(pid, SIGKILL);
+      waitpid(pid, &status, 0);
+      FAIL() << "still rendering 30 s after the signal";
+    }
+    ASSERT_TRUE(WIFEXITED(status));
+    EXPECT_EQ(WEXITSTATUS(status), 130);
+    EXPECT_TRUE(has(readBytes(errPath), "lsvdag-render: interrupted")) << readBytes(errPath);
+    EXPECT_TRUE(listDir(dir.path()).empty()) << "left: " << listDir(dir.path()).front();
+  }
 }
 
 }  // namespace
