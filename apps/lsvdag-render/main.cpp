@@ -58,6 +58,14 @@ constexpr double kRamp[5][3] = {{0.17, 0.32, 0.76},
                                 {0.95, 0.85, 0.25},
                                 {0.85, 0.25, 0.15}};
 
+// splitmix64's finaliser: the jitter of a sample from its index in the image.
+uint64_t mix64(uint64_t z) {
+  z += 0x9E3779B97F4A7C15ull;
+  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
+  z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
+  return z ^ (z >> 31);
+}
+
 V3 add(const V3& a, const V3& b) { return {a[0] + b[0], a[1] + b[1], a[2] + b[2]}; }
 V3 sub(const V3& a, const V3& b) { return {a[0] - b[0], a[1] - b[1], a[2] - b[2]}; }
 V3 scale(const V3& a, double s) { return {a[0] * s, a[1] * s, a[2] * s}; }
@@ -447,8 +455,11 @@ const char* kDescription =
     "the ray through the point (px, py) of the image has direction\n"
     "forward + sx * right + sy * up with sx = (2 px / width - 1) tan(fov / 2) width / height\n"
     "and sy = (1 - 2 py / height) tan(fov / 2). One sample per pixel is its centre\n"
-    "(x + 0.5, y + 0.5); --samples N casts N x N rays through the points\n"
-    "(x + (i + 0.5) / N, y + (j + 0.5) / N), i, j in 0..N-1, and averages their colours.\n"
+    "(x + 0.5, y + 0.5); --samples N (N > 1) casts N x N rays, one in each of the N x N\n"
+    "squares [x + i / N, x + (i + 1) / N) x [y + j / N, y + (j + 1) / N), i, j in 0..N-1, at\n"
+    "a point of the square jittered by a hash of the sample's index in the image (stratified:\n"
+    "no regular pattern to beat against the voxel grid, and the same on every run), and\n"
+    "averages their colours.\n"
     "--ortho: parallel rays, direction forward, from eye + sx * right + sy * up with\n"
     "sx = (2 px / width - 1) W / 2 and sy = (1 - 2 py / height) W height / (2 width), W the\n"
     "view's width in world units (--ortho-width; by default the width at which the occupied\n"
@@ -511,7 +522,7 @@ int main(int argc, char** argv) {
   app.add_option("--ortho-width", o.orthoWidth,
                  "With --ortho: the view's width in world units (default: framed, see above)");
   app.add_option("--samples", o.samples,
-                 "N x N rays per pixel on a regular grid, colours averaged, N in 1..16 "
+                 "N x N rays per pixel, stratified and jittered, colours averaged, N in 1..16 "
                  "(default 1)");
   app.add_option("--color", o.color, "Colours: shade, normal, height or refcount (see above)");
   app.add_option("--refcount-height", o.refcountHeight,
@@ -671,8 +682,14 @@ int main(int argc, char** argv) {
       const int x = static_cast<int>((first + i) % static_cast<size_t>(o.width));
       const int y = static_cast<int>((first + i) / static_cast<size_t>(o.width));
       for (size_t s = 0; s < perPixel; ++s) {
-        const double px = x + (static_cast<double>(s % n) + 0.5) / n;
-        const double py = y + (static_cast<double>(s / n) + 0.5) / n;
+        double jx = 0.5, jy = 0.5;
+        if (n > 1) {
+          const uint64_t h = mix64((first + i) * perPixel + s);
+          jx = static_cast<double>(h >> 40) * 0x1p-24;
+          jy = static_cast<double>(h >> 16 & 0xFFFFFF) * 0x1p-24;
+        }
+        const double px = x + (static_cast<double>(s % n) + jx) / n;
+        const double py = y + (static_cast<double>(s / n) + jy) / n;
         const V3 from = camera.origin(px, py);
         Ray& r = rays[i * perPixel + s];
         r.origin = view->worldToVoxel(from);

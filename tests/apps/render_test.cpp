@@ -333,7 +333,7 @@ TEST(RenderCli, HelpDocumentsCameraAndCompareRule) {
                            "--ortho",
                            "--ortho-width",
                            "--samples",
-                           "(x + (i + 0.5) / N, y + (j + 0.5) / N)",
+                           "[x + i / N, x + (i + 1) / N)",
                            "--color",
                            "shade",
                            "normal",
@@ -428,15 +428,17 @@ TEST(RenderCli, OutputIsTheSameForAnyThreadCount) {
   TempDir dir;
   const std::string scene = writeScene(dir, "block.lsvdag", box(kBlockLo, kBlockHi));
   const Camera diagonal = {{16.0, 25.0, 37.0}, {12.0, 22.0, 32.0}, 50, 97, 61};
-  std::string reference;
-  for (const char* threads : {"1", "2", "3", "0"}) {
-    const std::string out = dir.file(std::string("t") + threads + ".png");
-    AppRun r = render(scene, out, diagonal, {"-j", threads});
-    ASSERT_EQ(r.exitCode, 0) << r.err;
-    const std::string bytes = readBytes(out);
-    ASSERT_FALSE(bytes.empty());
-    if (reference.empty()) reference = bytes;
-    EXPECT_EQ(bytes, reference) << "-j " << threads;
+  for (const char* samples : {"1", "3"}) {
+    std::string reference;
+    for (const char* threads : {"1", "2", "3", "0"}) {
+      const std::string out = dir.file(std::string("t") + threads + ".png");
+      AppRun r = render(scene, out, diagonal, {"-j", threads, "--samples", samples});
+      ASSERT_EQ(r.exitCode, 0) << r.err;
+      const std::string bytes = readBytes(out);
+      ASSERT_FALSE(bytes.empty());
+      if (reference.empty()) reference = bytes;
+      EXPECT_EQ(bytes, reference) << "-j " << threads << " --samples " << samples;
+    }
   }
 }
 
