@@ -295,21 +295,34 @@ class BoundsWalk {
     }
   }
 
-  // The solid cells at lod H (0 or 1) of a leaf word in scene orientation.
+  // The bits of a leaf word whose voxel has coordinate c along axis a.
+  static constexpr std::array<std::array<uint64_t, 4>, 3> kSlices = [] {
+    std::array<std::array<uint64_t, 4>, 3> m{};
+    for (int bit = 0; bit < 64; ++bit) {
+      const int b = bit >> 3, o = bit & 7;
+      const int at[3] = {2 * (b & 1) + (o & 1), 2 * (b >> 1 & 1) + (o >> 1 & 1),
+                         2 * (b >> 2 & 1) + (o >> 2 & 1)};
+      for (int a = 0; a < 3; ++a) m[a][at[a]] |= uint64_t{1} << bit;
+    }
+    return m;
+  }();
+
+  // The solid cells at lod H (0 or 1) of a non-empty leaf word in scene
+  // orientation: per axis the first and the last slice holding a voxel
+  // (whole 2x2x2 blocks at lod 1).
   Box leaf(uint64_t w) const {
     Box b = empty();
-    for (int blk = 0; blk < 8; ++blk) {
-      const uint32_t block = static_cast<uint32_t>(w >> (8 * blk) & 0xFFu);
-      if (block == 0) continue;
-      const uint32_t bx = blk & 1 ? 2 : 0, by = blk & 2 ? 2 : 0, bz = blk & 4 ? 2 : 0;
+    if (w == 0) return b;
+    for (int a = 0; a < 3; ++a) {
+      uint32_t lo = 0, hi = 4;
+      while (!(w & kSlices[a][lo])) ++lo;
+      while (!(w & kSlices[a][hi - 1])) --hi;
       if (H_ == 1) {
-        grow(b, {{0, 0, 0}, {2, 2, 2}}, bx, by, bz);
-        continue;
+        lo &= ~1u;
+        hi = (hi + 1) & ~1u;
       }
-      for (int o = 0; o < 8; ++o) {
-        if (block >> o & 1)
-          grow(b, {{0, 0, 0}, {1, 1, 1}}, bx + (o & 1), by + (o >> 1 & 1), bz + (o >> 2 & 1));
-      }
+      b.lo[a] = lo;
+      b.hi[a] = hi;
     }
     return b;
   }
