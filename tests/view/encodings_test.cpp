@@ -75,6 +75,11 @@ bool openAndQuery(const std::vector<uint8_t>& b, const ViewScene& scene, Rng& rn
   }
   (void)view->countInBox({0, 0, 0}, {side, side, side});
   for (const Ray& r : testing::randomRays(rng, scene, 30)) (void)view->castRay(r);
+  (void)view->occupiedBox();
+  for (int g = 2; g <= scene.levels; ++g) {
+    (void)view->referenceCounts(g);
+    (void)view->nodeAt(rng.below(side), rng.below(side), rng.below(side), g);
+  }
   return true;
 }
 

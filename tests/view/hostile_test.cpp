@@ -116,14 +116,25 @@ void exercise(const DagView& v, const ViewScene& scene, Rng& rng) {
       for (uint32_t y = 0; y < cells; ++y)
         for (uint32_t x = 0; x < cells; ++x) solid += v.contains(x << H, y << H, z << H, lod);
     uint64_t visited = 0;
-    size_t notSolid = 0;
+    size_t notSolid = 0, outsideBox = 0;
+    const VoxelBox bounds = v.occupiedBox(lod);
     v.forEachInBox(
         {0, 0, 0}, {n, n, n},
         [&](const std::array<uint32_t, 3>& c) {
           ++visited;
           notSolid += !v.contains(c[0] << H, c[1] << H, c[2] << H, lod);
+          for (int a = 0; a < 3; ++a) {
+            outsideBox += (c[a] << H) < bounds.lo[a] || (c[a] << H) >= bounds.hi[a];
+          }
         },
         lod);
+    EXPECT_EQ(outsideBox, 0u);
+    // Reference counts and the nodes of hits: any answer, read in bounds.
+    const int g = std::max({2, lod, v.finestLod() + 1});
+    if (g <= L) {
+      EXPECT_TRUE(v.referenceCounts(g));
+      (void)v.nodeAt(rng.below(n), rng.below(n), rng.below(n), g);
+    }
     EXPECT_EQ(v.countInBox({0, 0, 0}, {n, n, n}, lod), solid);
     EXPECT_EQ(visited, solid);
     EXPECT_EQ(notSolid, 0u);
