@@ -517,7 +517,9 @@ int main(int argc, char** argv) {
   app.add_option("--eye", o.eye, "Camera position x y z in world coordinates")->expected(3);
   app.add_option("--target", o.target, "Point looked at, x y z in world coordinates")->expected(3);
   app.add_option("--up", o.up, "World up axis of the camera: x, y or z (default y)");
-  app.add_option("--fov", o.fov, "Vertical field of view in degrees, in (0, 180) (default 40)");
+  app.add_option("--fov", o.fov,
+                 "Vertical field of view in degrees, in (0, 180) (default 40; with\n"
+                 "--ortho it sets only the default eye's distance)");
   app.add_flag("--ortho", o.ortho, "Orthographic projection: parallel rays (see above)");
   app.add_option("--ortho-width", o.orthoWidth,
                  "With --ortho: the view's width in world units (default: framed, see above)");
@@ -696,12 +698,12 @@ int main(int argc, char** argv) {
         r.direction = sub(view->worldToVoxel(add(from, camera.direction(px, py))), r.origin);
       }
     }
-    const size_t cast_count = count * perPixel;
+    const size_t castCount = count * perPixel;
     const Clock::time_point start = Clock::now();
-    view->castRays(rays.data(), cast_count, hits.data(), cast);
-    if (other) other->castRays(rays.data(), cast_count, otherHits.data(), castOther);
+    view->castRays(rays.data(), castCount, hits.data(), cast);
+    if (other) other->castRays(rays.data(), castCount, otherHits.data(), castOther);
     traceSeconds += std::chrono::duration<double>(Clock::now() - start).count();
-    raysCast += other ? 2 * cast_count : cast_count;
+    raysCast += other ? 2 * castCount : castCount;
     for (size_t i = 0; i < count; ++i) {
       double sum[3] = {0, 0, 0};
       bool pixelChanged = false;
