@@ -37,7 +37,7 @@ DEFAULT_CONVERT = "build/release/apps/lsvdag-convert/lsvdag-convert"
 DEFAULT_RENDER = "build/release/apps/lsvdag-render/lsvdag-render"
 MODELS = ["bunny.obj", "dragon.ply"]
 STATS = re.compile(r"^rays (\d+)  seconds (\S+)  rays/s (\S+)$", re.M)
-CAMERA = re.compile(r"--eye (\S+ \S+ \S+) --target (\S+ \S+ \S+) --fov (\S+)")
+CAMERA = re.compile(r"--eye (\S+ \S+ \S+) --target (\S+ \S+ \S+) --up ([xyz]) --fov (\S+)")
 
 
 def run(cmd):
@@ -106,7 +106,7 @@ def main():
             if not m:
                 sys.exit(f"error: no camera in the summary of {render_exe}")
             common = size + ["--eye"] + m.group(1).split() + ["--target"] + m.group(2).split() + \
-                ["--fov", m.group(3)]
+                ["--up", m.group(3), "--fov", m.group(4)]
             best = {lossless: 0.0, lossy: 0.0}
             for _ in range(a.repeat):
                 for scene in (lossless, lossy):
