@@ -704,6 +704,19 @@ int main(int argc, char** argv) {
     if (other) other->castRays(rays.data(), castCount, otherHits.data(), castOther);
     traceSeconds += std::chrono::duration<double>(Clock::now() - start).count();
     raysCast += other ? 2 * castCount : castCount;
+    // A node no valid file holds: the picture would be wrong, and a file
+    // full of them would make every ray search the whole scene.
+    for (size_t k = 0; k < castCount; ++k) {
+      const bool mine = hits[k].corrupt, theirs = other && otherHits[k].corrupt;
+      if (mine || theirs) {
+        bar.finish();
+        return app::fail(program,
+                         Status(StatusCode::kCorruptFile,
+                                (mine ? o.input : o.compare) +
+                                    ": the node data is damaged: a ray met a node that no valid "
+                                    "file holds (lsvdag-validate says where)"));
+      }
+    }
     for (size_t i = 0; i < count; ++i) {
       double sum[3] = {0, 0, 0};
       bool pixelChanged = false;
