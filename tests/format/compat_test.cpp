@@ -76,6 +76,42 @@ TEST_F(Compat, BadMagicUnknownMajorAndUnknownRequiredSectionHaveDistinctErrors) 
                         StatusCode::kUnsupportedFormat, "unknown required section"));
 }
 
+// A file of another kind is named by its kind, never shown as raw bytes.
+TEST_F(Compat, AFileOfAnotherKindIsNamedNotQuoted) {
+  auto bytesOf = [](std::initializer_list<int> head, size_t size) {
+    std::vector<uint8_t> b(size, 0);
+    size_t i = 0;
+    for (int v : head) b[i++] = static_cast<uint8_t>(v);
+    return b;
+  };
+  std::vector<uint8_t> svdag(44 + 4 * 10, 0x9A);
+  svdag[40] = 10;
+  svdag[41] = svdag[42] = svdag[43] = 0;
+  const std::string text = "v 0 0 0\nf 1 2 3\n";
+  struct Case {
+    std::vector<uint8_t> bytes;
+    const char* says;
+  } cases[] = {
+      {bytesOf({0x89, 'P', 'N', 'G', 13, 10, 26, 10}, 64), "it is a PNG image"},
+      {bytesOf({0x28, 0xB5, 0x2F, 0xFD}, 64), "it is zstd-compressed"},
+      {bytesOf({0x1F, 0x8B, 8}, 64), "it is gzip-compressed"},
+      {bytesOf({0x20, 0x42, 0x44, 0x56, 0, 0, 0, 0, 0xE0}, 64), "it is an OpenVDB file"},
+      {bytesOf({'p', 'l', 'y', '\n'}, 64), "it is a PLY mesh"},
+      {svdag, "it looks like the paper tool's .svdag (name it .svdag)"},
+      {std::vector<uint8_t>(text.begin(), text.end()), "it is text"},
+      {bytesOf({0xC3, 0x28, 0xFF, 0x01}, 64), "no known format starts with bytes c3 28 ff 01 00"},
+  };
+  for (const Case& c : cases) {
+    const Status s = test::statusOf(decode(c.bytes));
+    EXPECT_TRUE(failsWith(s, StatusCode::kUnsupportedFormat,
+                          "compat.lsvdag: not an .lsvdag file: bad magic at byte 0"));
+    EXPECT_NE(s.message().find(c.says), std::string::npos) << s.message();
+    for (char ch : s.message()) {
+      EXPECT_TRUE(ch >= 0x20 && ch < 0x7F) << "a byte outside printable ASCII: " << s.message();
+    }
+  }
+}
+
 TEST_F(Compat, OtherMajorVersionsAreRefusedBeforeAnythingElse) {
   for (uint16_t m : {uint16_t{0}, uint16_t{3}, uint16_t{0xFFFF}}) {
     std::vector<uint8_t> b = bytes_;

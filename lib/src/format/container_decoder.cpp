@@ -22,6 +22,41 @@ bool isTagByte(uint8_t c) { return c >= 0x21 && c <= 0x7E; }
 
 constexpr uint64_t kPaddingChunk = uint64_t{1} << 20;
 
+// What a file that is not an .lsvdag file looks like, from its first bytes
+// (`n` of them, at most 64) and its size: a known format's name, "text", or
+// the first bytes in hexadecimal.
+std::string describeForeignBytes(const uint8_t* p, size_t n, uint64_t size) {
+  auto starts = [&](const char* magic, size_t len) {
+    return n >= len && std::memcmp(p, magic, len) == 0;
+  };
+  if (starts("\x89PNG", 4)) return "it is a PNG image";
+  if (starts("\x28\xB5\x2F\xFD", 4)) return "it is zstd-compressed (decompress it first)";
+  if (starts("\x1F\x8B", 2)) return "it is gzip-compressed (decompress it first)";
+  if (starts("\x20\x42\x44\x56\0\0\0\0", 8)) return "it is an OpenVDB file (name it .vdb)";
+  if (starts("ply\n", 4) || starts("ply\r", 4)) return "it is a PLY mesh (name it .ply)";
+  if (starts("DRACO", 5)) return "it is a Draco mesh (name it .drc)";
+  // The paper tool's .svdag: a 44-byte header whose last field is the
+  // number of 32-bit words that follow.
+  if (n >= 44 && size >= 44 && (size - 44) % 4 == 0 &&
+      (uint64_t{p[40]} | uint64_t{p[41]} << 8 | uint64_t{p[42]} << 16 | uint64_t{p[43]} << 24) ==
+          (size - 44) / 4) {
+    return "it looks like the paper tool's .svdag (name it .svdag)";
+  }
+  bool text = n > 0;
+  for (size_t i = 0; i < n && text; ++i) {
+    text = (p[i] >= 0x20 && p[i] < 0x7F) || p[i] == '\n' || p[i] == '\r' || p[i] == '\t';
+  }
+  if (text) return "it is text";
+  static const char* kHex = "0123456789abcdef";
+  std::string hex;
+  for (size_t i = 0; i < std::min<size_t>(n, 8); ++i) {
+    hex += (i ? " " : "");
+    hex += kHex[p[i] >> 4];
+    hex += kHex[p[i] & 15];
+  }
+  return "no known format starts with bytes " + hex;
+}
+
 }  // namespace
 
 // ---------------------------------------------------------------------------
@@ -44,8 +79,14 @@ Status FileDecoder::decodeHeader() {
           "not an .lsvdag file: bad magic at byte 0 (\"\\r\\n\" became \"\\n\": was the file "
           "transferred in text mode?)");
     }
-    return unsupported("not an .lsvdag file: bad magic " + detail::quoted(h, magicHave) +
-                       " at byte 0 (expected \"LSVDAG\\r\\n\")");
+    // Say what the file looks like instead of showing its bytes.
+    std::vector<uint8_t> head;
+    const uint8_t* b = nullptr;
+    const uint64_t look = std::min<uint64_t>(size, 64);
+    LSVDAG_RETURN_IF_ERROR(src_.view(0, look, head, &b));
+    return unsupported(
+        "not an .lsvdag file: bad magic at byte 0, where \"LSVDAG\\r\\n\" belongs; " +
+        describeForeignBytes(b, static_cast<size_t>(look), size));
   }
   if (have < kHeaderMajorAt + 2) {
     return corrupt("file is truncated: " + num(size) + " bytes, shorter than the " +
