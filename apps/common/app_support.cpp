@@ -77,6 +77,11 @@ int parseCommandLine(CLI::App& app, int argc, char** argv) {
   return -1;
 }
 
+int usage(const std::string& program, const std::string& message) {
+  std::cerr << program << ": " << message << "\nRun with --help for more information.\n";
+  return kExitUsage;
+}
+
 int fail(const std::string& program, const Status& status) {
   if (status.code() == StatusCode::kCancelled && interrupted()) {
     std::cerr << program << ": interrupted\n";

@@ -51,6 +51,11 @@ std::string versionLine(const std::string& program);
 /// error prints the message and returns kExitUsage; returns -1 to go on.
 int parseCommandLine(CLI::App& app, int argc, char** argv);
 
+/// Prints "program: message" and the --help hint on stderr and returns
+/// kExitUsage: for an option that does not fit the input, found after
+/// reading it, as for one CLI11 refuses.
+int usage(const std::string& program, const std::string& message);
+
 /// Prints "program: message" on stderr and returns kExitFailure (or
 /// "program: interrupted" and kExitInterrupted after a signal).
 int fail(const std::string& program, const Status& status);

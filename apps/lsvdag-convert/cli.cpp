@@ -41,6 +41,11 @@ bool sameFile(const std::string& a, const std::string& b) {
 
 // The checks that CLI11 cannot make: which options apply to these files.
 int check(const CLI::App& app, Options& o) {
+  std::error_code dirError;
+  if (std::filesystem::is_directory(o.input, dirError)) {
+    std::cerr << kProgram << ": " << o.input << ": is a directory\n";
+    return app::kExitFailure;  // as a file that cannot be read, in every tool
+  }
   o.inFormat = io::sceneFormatOf(o.input);
   o.outFormat = io::sceneFormatOf(o.output);
   using io::SceneFormat;

@@ -17,8 +17,9 @@ int main(int argc, char** argv) {
   if (int rc = convert::parseCommandLine(argc, argv, o); rc >= 0) return rc;
 
   app::ProgressBar bar(!o.quiet);
-  Result<convert::Run> r = convert::run(o, bar);
-  if (!r) return app::fail(program, r.status());
+  std::string usage;
+  Result<convert::Run> r = convert::run(o, bar, &usage);
+  if (!r) return usage.empty() ? app::fail(program, r.status()) : app::usage(program, usage);
   if (!o.statsPath.empty()) {
     // All outputs or none: without its statistics the output is removed too.
     if (Status s = convert::writeStatsJson(o, *r); !s.isOk()) {

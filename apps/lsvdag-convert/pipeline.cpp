@@ -132,7 +132,7 @@ Status checkWritableFolder(const std::string& path, const char* what) {
 
 }  // namespace
 
-Result<Run> run(Options& o, app::ProgressBar& bar) {
+Result<Run> run(Options& o, app::ProgressBar& bar, std::string* usage) {
   LSVDAG_RETURN_IF_ERROR(checkWritableFolder(o.output, "output"));
   if (!o.statsPath.empty())
     LSVDAG_RETURN_IF_ERROR(checkWritableFolder(o.statsPath, "--stats-json"));
@@ -168,15 +168,17 @@ Result<Run> run(Options& o, app::ProgressBar& bar) {
     r.lossySeconds = seconds(l0, Clock::now());
   }
   const auto t1b = Clock::now();
+  if (o.lod > dag.levels) {
+    *usage = "--lod " + std::to_string(o.lod) + " exceeds the " + std::to_string(dag.levels) +
+             " levels of " + o.input;
+    return invalidArgument(*usage);
+  }
   // A .vdb export applies the level of detail itself, keeping its transform.
   if (o.lod > 0 && o.outFormat != io::SceneFormat::kVdb) {
     Result<Dag> coarse = coarsen(dag, o.lod);
     if (!coarse) return coarse.status();
     dag = std::move(coarse).value();
     r.meta[kMetaOptions] += " lod=" + std::to_string(o.lod);
-  } else if (o.lod > dag.levels) {
-    return invalidArgument("--lod " + std::to_string(o.lod) + " exceeds the scene's " +
-                           std::to_string(dag.levels) + " levels");
   }
   r.written.levels = dag.levels;
   r.written.voxels = voxelCount(dag);

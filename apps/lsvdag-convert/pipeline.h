@@ -34,6 +34,9 @@ struct Run {
 /// Converts o.input to o.output, drawing progress on `bar` and printing the
 /// input's notes on stderr (unless quiet). On failure no file is left at
 /// o.output; the status names the file.
-Result<Run> run(Options& o, app::ProgressBar& bar);
+/// On an option that does not fit the input (found after reading it, such
+/// as --lod past its levels) `*usage` is set to the message and an error
+/// returned: the caller exits as for a usage error.
+Result<Run> run(Options& o, app::ProgressBar& bar, std::string* usage);
 
 }  // namespace lsvdag::convert

@@ -340,11 +340,17 @@ int main(int argc, char** argv) {
     std::cerr << program << ": " << m << "\nRun with --help for more information.\n";
     return app::kExitUsage;
   }
-  if (contains.empty() && lod != 0)
-    return app::fail(program, invalidArgument("--lod needs --contains"));
+  if (contains.empty() && lod != 0) return app::usage(program, "--lod needs --contains");
+  auto lodExceeds = [&](int levels) {
+    return "--lod " + std::to_string(lod) + " exceeds the " + std::to_string(levels) +
+           " levels of " + path;
+  };
 
   if (!built) {
     if (!contains.empty()) {
+      Result<FileInfo> info = readFileInfo(path);
+      if (!info) return app::fail(program, info.status());
+      if (lod > info->levels) return app::usage(program, lodExceeds(info->levels));
       Result<DagView> view = DagView::openFile(path, ViewOptions{lod});
       if (!view) return app::fail(program, view.status());
       query(path, *view, contains, lod, json);
@@ -373,6 +379,7 @@ int main(int argc, char** argv) {
   if (!scene) return app::fail(program, scene.status());
   for (const std::string& note : scene->notes) std::cerr << program << ": note: " << note << "\n";
   if (!contains.empty()) {
+    if (lod > scene->dag.levels) return app::usage(program, lodExceeds(scene->dag.levels));
     Result<DagView> view = builtView(*scene, path, lod);
     if (!view) return app::fail(program, view.status());
     query(path, *view, contains, lod, json);

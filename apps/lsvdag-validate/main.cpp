@@ -1,5 +1,5 @@
-// lsvdag-validate: checks a .lsvdag file. Exit status 0 valid, 1 invalid,
-// 2 unreadable file or usage error.
+// lsvdag-validate: checks a .lsvdag file. Exit status 0 valid, 1 invalid or
+// unreadable, 2 usage error.
 #include <iostream>
 #include <string>
 
@@ -14,7 +14,8 @@ int main(int argc, char** argv) {
       "Validates a .lsvdag file. By default every byte is checked: the header and table "
       "of contents, section checksums, every section, node and pointer, padding, and "
       "canonical form. --quick checks only the header and table of contents (fast, "
-      "constant time).",
+      "constant time). Exit status: 0 valid, 1 invalid or cannot be read (the message says "
+      "which check failed, where), 2 usage error.",
       program};
   std::string path;
   bool quick = false;
@@ -30,7 +31,7 @@ int main(int argc, char** argv) {
       validateFile(path, quick ? ValidationMode::kQuick : ValidationMode::kFull);
   if (!report) {
     std::cerr << program << ": " << report.status().message() << "\n";
-    return report.status().code() == StatusCode::kIoError ? app::kExitUsage : app::kExitFailure;
+    return app::kExitFailure;  // invalid, or cannot be read: as every tool
   }
   const ValidationReport& r = *report;
   if (r.version.minor > kFormatVersion.minor) {

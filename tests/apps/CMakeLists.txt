@@ -57,6 +57,21 @@ target_compile_definitions(lsvdag_hostile_cli_tests PRIVATE
 add_dependencies(lsvdag_hostile_cli_tests lsvdag-convert lsvdag-render)
 gtest_discover_tests(lsvdag_hostile_cli_tests TEST_PREFIX "apps." DISCOVERY_TIMEOUT 60)
 
+# One exit-status convention for every tool: a row of the guide's table each.
+add_executable(lsvdag_exit_codes_cli_tests exit_codes_test.cpp)
+target_link_libraries(lsvdag_exit_codes_cli_tests PRIVATE lsvdag_test_support GTest::gtest_main
+                      $<BUILD_INTERFACE:lsvdag_warnings>)
+target_compile_definitions(lsvdag_exit_codes_cli_tests PRIVATE
+                           LSVDAG_CONVERT_EXE="$<TARGET_FILE:lsvdag-convert>"
+                           LSVDAG_INFO_EXE="$<TARGET_FILE:lsvdag-info>"
+                           LSVDAG_VALIDATE_EXE="$<TARGET_FILE:lsvdag-validate>"
+                           LSVDAG_DIFF_EXE="$<TARGET_FILE:lsvdag-diff>"
+                           LSVDAG_RENDER_EXE="$<TARGET_FILE:lsvdag-render>"
+                           LSVDAG_SAMPLE_MESH="${PROJECT_SOURCE_DIR}/tests/data/sample-knot.drc")
+add_dependencies(lsvdag_exit_codes_cli_tests lsvdag-convert lsvdag-info lsvdag-validate lsvdag-diff
+                 lsvdag-render)
+gtest_discover_tests(lsvdag_exit_codes_cli_tests TEST_PREFIX "apps." DISCOVERY_TIMEOUT 60)
+
 find_package(PNG REQUIRED)
 add_executable(lsvdag_render_cli_tests render_test.cpp)
 target_link_libraries(lsvdag_render_cli_tests PRIVATE lsvdag_test_support PNG::PNG GTest::gtest_main

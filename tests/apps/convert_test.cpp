@@ -527,7 +527,7 @@ TEST_F(ConvertFormats, LodCoarsensBeforeWriting) {
   ASSERT_TRUE(expected.isOk());
   EXPECT_TRUE(identicalDags(*expected, reread(out)));
   r = runApp(kConvert, {scene_, dir_.file("lod.vdb"), "--lod", "9"});
-  EXPECT_EQ(r.exitCode, 1);
+  EXPECT_EQ(r.exitCode, 2);
   EXPECT_TRUE(has(r.err, "--lod 9")) << r.err;
 }
 

@@ -211,12 +211,13 @@ TEST(InfoApp, ContainsAnswersOnePointQuery) {
   EXPECT_EQ(r.exitCode, 0) << r.err;
   EXPECT_TRUE(JsonChecker(r.out).valid()) << r.out;
   EXPECT_TRUE(contains(r.out, "\"contains\": true")) << r.out;
-  // A level of detail past the scene's levels, or without a query, is an error.
+  // A level of detail past the scene's levels, or without a query, is a
+  // usage error, as in every tool.
   r = run(kInfo, {path, "--contains", "1", "2", "3", "--lod", "6"});
-  EXPECT_EQ(r.exitCode, 1);
-  EXPECT_FALSE(r.err.empty());
+  EXPECT_EQ(r.exitCode, 2);
+  EXPECT_TRUE(contains(r.err, "--lod 6 exceeds the 5 levels of " + path)) << r.err;
   r = run(kInfo, {path, "--lod", "1"});
-  EXPECT_EQ(r.exitCode, 1);
+  EXPECT_EQ(r.exitCode, 2);
   EXPECT_TRUE(contains(r.err, "--lod needs --contains")) << r.err;
   EXPECT_EQ(run(kInfo, {path, "--contains", "1", "2"}).exitCode, 2);
   r = run(kInfo, {"/nonexistent.lsvdag", "--contains", "1", "2", "3"});
@@ -278,11 +279,13 @@ TEST(ValidateApp, InvalidFilesExitWith1AndNameTheCheck) {
   EXPECT_TRUE(r.out.empty()) << r.out;
 }
 
-TEST(ValidateApp, UnreadableFilesAndUsageErrorsExitWith2) {
+// A file that cannot be read is a failure (1) as in every tool; usage
+// errors are 2.
+TEST(ValidateApp, UnreadableFilesExitWith1AndUsageErrorsWith2) {
   AppRun r = run(kValidate, {"/nonexistent.lsvdag"});
-  EXPECT_EQ(r.exitCode, 2);
+  EXPECT_EQ(r.exitCode, 1);
   EXPECT_TRUE(contains(r.err, "cannot open")) << r.err;
-  EXPECT_EQ(run(kValidate, {::testing::TempDir()}).exitCode, 2);
+  EXPECT_EQ(run(kValidate, {::testing::TempDir()}).exitCode, 1);
   EXPECT_EQ(run(kValidate, {}).exitCode, 2);
   EXPECT_EQ(run(kValidate, {kFew, "--bogus"}).exitCode, 2);
   EXPECT_EQ(run(kValidate, {kFew, "--quick", "--full"}).exitCode, 2);

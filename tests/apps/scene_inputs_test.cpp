@@ -127,9 +127,9 @@ TEST_F(SceneInputs, InfoContainsAnswersAsOnTheFile) {
       EXPECT_EQ(ra.out, rb.out);
     }
   }
-  // A level of detail past the scene's levels is an error, as for a file.
+  // A level of detail past the scene's levels is a usage error, as for a file.
   const AppRun r = runApp(kInfo, {mesh_, "-l", "6", "--contains", "1", "2", "3", "--lod", "7"});
-  EXPECT_EQ(r.exitCode, 1);
+  EXPECT_EQ(r.exitCode, 2);
   EXPECT_TRUE(has(r.err, mesh_)) << r.err;
 }
 
