@@ -380,6 +380,32 @@ TEST(ConvertCli, AnExistingOutputIsKeptUnlessForced) {
   EXPECT_FALSE(fileExists(dir.file("missing.lsvdag")));
 }
 
+// A --bbox that cannot make a scene says what is wrong with the box.
+TEST(ConvertCli, AnUnusableBoxSaysWhatIsWrongWithIt) {
+  TempDir dir;
+  const std::string out = dir.file("o.lsvdag");
+  struct Case {
+    std::vector<std::string> box;
+    std::string says;
+  } cases[] = {
+      {{"0", "0", "0", "1e-154", "1e-154", "1e-154"},
+       "no triangle meets the box [0 0 0, 1e-154 1e-154 1e-154] of the --bbox; the mesh lies in ["},
+      {{"5", "5", "5", "6", "6", "6"}, "no triangle meets the box [5 5 5, 6 6 6]"},
+      {{"-1e308", "-1e308", "-1e308", "1e308", "1e308", "1e308"},
+       "its extent (max - min) inf is past what a double holds"},
+      {{"1e15", "0", "0", "1e15", "1e-3", "1e-3"}, "too small to place at coordinates as large as"},
+      {{"1", "1", "1", "1", "1", "1"}, "zero extent: min equals max on every axis"},
+  };
+  for (const Case& c : cases) {
+    std::vector<std::string> args = {kSample, out, "--levels", "6", "--bbox"};
+    args.insert(args.end(), c.box.begin(), c.box.end());
+    AppRun r = runApp(kConvert, args);
+    EXPECT_EQ(r.exitCode, 1) << r.err;
+    EXPECT_TRUE(has(r.err, c.says)) << r.err;
+    EXPECT_FALSE(fileExists(out));
+  }
+}
+
 TEST(ConvertCli, UnwritableOutputDirectoryIsAnIoError) {
   if (::geteuid() == 0) {
     // Root ignores directory permissions; a path under a regular file can never be created.

@@ -6,6 +6,7 @@
 
 #include "builder/triangle_voxelizer.h"
 #include "core/bits.h"
+#include "core/text.h"
 #include "lsvdag/mesh.h"
 
 namespace lsvdag {
@@ -259,15 +260,31 @@ Result<GridTransform> fitMesh(const TriangleMesh& mesh, int levels, const MeshFi
     }
   }
   const double side = std::max({hi[0] - lo[0], hi[1] - lo[1], hi[2] - lo[2]});
-  if (!(side > 0) || !std::isfinite(side)) {
+  const std::string what = fit.useBox ? "bounding box" : "the mesh";
+  if (!std::isfinite(side)) {
+    return invalidArgument(what + ": its extent (max - min) " + detail::formatNumber(side) +
+                           " is past what a double holds; keep coordinates within +-1e300");
+  }
+  if (!(side > 0)) {
     return fit.useBox
-               ? invalidArgument("bounding box has zero extent")
+               ? invalidArgument("bounding box has zero extent: min equals max on every axis")
                : invalidInput(
                      "the mesh has zero extent (all vertices coincide); pass an explicit box");
   }
   GridTransform t;
   for (int k = 0; k < 3; ++k) t.origin[k] = 0.5 * (lo[k] + hi[k]) - 0.5 * side;
   t.voxelSize = side / static_cast<double>(int64_t{1} << levels);
+  // Voxels must be told apart at the box's coordinates: a double resolves
+  // about 2.2e-16 of a coordinate's magnitude.
+  const double far = std::max({std::fabs(lo[0]), std::fabs(lo[1]), std::fabs(lo[2]),
+                               std::fabs(hi[0]), std::fabs(hi[1]), std::fabs(hi[2])});
+  if (!(t.voxelSize >= 1e-12 * far) || !std::isnormal(t.voxelSize)) {
+    return invalidArgument(
+        what + ": a side of " + detail::formatNumber(side) + " at " + std::to_string(levels) +
+        " levels gives voxels of " + detail::formatNumber(t.voxelSize) +
+        ", too small to place at coordinates as large as " + detail::formatNumber(far) +
+        " (voxels must be at least 1e-12 of them, and a normal double)");
+  }
   return t;
 }
 

@@ -4,10 +4,12 @@
 #include <algorithm>
 #include <cctype>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <string>
 #include <utility>
 
+#include "core/text.h"
 #include "lsvdag/io/mesh_io.h"
 #include "lsvdag/io/paper_compact_io.h"
 #include "lsvdag/io/svdag_io.h"
@@ -97,7 +99,29 @@ Status readMeshScene(const std::string& path, const SceneOptions& o, Scene& scen
   const auto read = Clock::now();
   auto source = makeMeshSource(mesh, o.levels, o.fit);
   if (!source) return withPath(path, source.status());
-  LSVDAG_ASSIGN_OR_RETURN(BuildResult built, build(path, **source, o));
+  Result<BuildResult> attempt = build(path, **source, o);
+  if (!attempt && o.fit.useBox && attempt.status().code() == StatusCode::kInvalidInput &&
+      attempt.status().message().find("the scene is empty") != std::string::npos) {
+    // Say where the box is against the mesh.
+    std::string text = "; no triangle meets the box [";
+    for (int k = 0; k < 6; ++k) {
+      text += (k == 3 ? ", "
+               : k    ? " "
+                      : "") +
+              detail::formatNumber(k < 3 ? o.fit.boxMin[k] : o.fit.boxMax[k - 3]);
+    }
+    double lo[3] = {HUGE_VAL, HUGE_VAL, HUGE_VAL}, hi[3] = {-HUGE_VAL, -HUGE_VAL, -HUGE_VAL};
+    for (size_t i = 0; i < mesh.positions.size(); ++i) {
+      lo[i % 3] = std::min(lo[i % 3], double(mesh.positions[i]));
+      hi[i % 3] = std::max(hi[i % 3], double(mesh.positions[i]));
+    }
+    text += "] of the --bbox; the mesh lies in [";
+    for (int k = 0; k < 6; ++k) {
+      text += (k == 3 ? ", " : k ? " " : "") + detail::formatNumber(k < 3 ? lo[k] : hi[k - 3]);
+    }
+    return Status(attempt.status().code(), attempt.status().message() + text + "]");
+  }
+  LSVDAG_ASSIGN_OR_RETURN(BuildResult built, std::move(attempt));
   scene.dag = std::move(built.dag);
   scene.stats.build = built.stats;
   scene.stats.readSeconds = seconds(start, read);
