@@ -82,6 +82,18 @@ int usage(const std::string& program, const std::string& message) {
   return kExitUsage;
 }
 
+int refuseStandardStreams(const std::string& program, const std::vector<std::string>& paths) {
+  for (const std::string& p : paths) {
+    if (p == "-") {
+      return usage(program,
+                   "'-' (standard input or output) is not supported: scene files are mapped "
+                   "and seeked, and outputs are written beside their path and renamed into "
+                   "place; give a file path (a pipe can go through a temporary file)");
+    }
+  }
+  return -1;
+}
+
 int fail(const std::string& program, const Status& status) {
   if (status.code() == StatusCode::kCancelled && interrupted()) {
     std::cerr << program << ": interrupted\n";

@@ -56,6 +56,12 @@ int parseCommandLine(CLI::App& app, int argc, char** argv);
 /// reading it, as for one CLI11 refuses.
 int usage(const std::string& program, const std::string& message);
 
+/// A usage error (kExitUsage, with the reason) when one of `paths` is "-":
+/// no tool reads standard input or writes standard output for a scene (a
+/// .lsvdag file is mapped and seeked, an output is written beside its path
+/// and renamed into place); -1 otherwise.
+int refuseStandardStreams(const std::string& program, const std::vector<std::string>& paths);
+
 /// Prints "program: message" on stderr and returns kExitFailure (or
 /// "program: interrupted" and kExitInterrupted after a signal).
 int fail(const std::string& program, const Status& status);

@@ -41,6 +41,8 @@ bool sameFile(const std::string& a, const std::string& b) {
 
 // The checks that CLI11 cannot make: which options apply to these files.
 int check(const CLI::App& app, Options& o) {
+  if (int rc = app::refuseStandardStreams(kProgram, {o.input, o.output, o.statsPath}); rc >= 0)
+    return rc;
   std::error_code dirError;
   if (std::filesystem::is_directory(o.input, dirError)) {
     std::cerr << kProgram << ": " << o.input << ": is a directory\n";

@@ -61,6 +61,7 @@ int main(int argc, char** argv) {
       ->check(CLI::NonNegativeNumber);
   app.set_version_flag("--version", app::versionLine(program));
   if (int rc = app::parseCommandLine(app, argc, argv); rc >= 0) return rc;
+  if (int rc = app::refuseStandardStreams(program, {pathA, pathB}); rc >= 0) return rc;
   std::vector<io::SceneFormat> formats;
   for (const std::string& p : {pathA, pathB})
     formats.push_back(app::builtInMemory(p) ? io::sceneFormatOf(p) : io::SceneFormat::kLsvdag);

@@ -334,6 +334,7 @@ int main(int argc, char** argv) {
       ->check(CLI::NonNegativeNumber);
   app.set_version_flag("--version", app::versionLine(program));
   if (const int rc = app::parseCommandLine(app, argc, argv); rc >= 0) return rc;
+  if (const int rc = app::refuseStandardStreams(program, {path}); rc >= 0) return rc;
   const bool built = app::builtInMemory(path);
   const io::SceneFormat format = built ? io::sceneFormatOf(path) : io::SceneFormat::kLsvdag;
   if (const std::string m = app::checkInputOptions(app, in, {format}); !m.empty()) {

@@ -546,6 +546,8 @@ int main(int argc, char** argv) {
   app.add_flag("-q,--quiet", o.quiet, "No summary line, no progress bar");
   app.set_version_flag("--version", app::versionLine(program));
   if (int rc = app::parseCommandLine(app, argc, argv); rc >= 0) return rc;
+  if (int rc = app::refuseStandardStreams(program, {o.input, o.output, o.compare}); rc >= 0)
+    return rc;
   app::installInterruptHandlers();  // Ctrl-C stops at the next batch of rays
 
   if (!endsWithPng(o.output)) return usage(program, "output '" + o.output + "' must end in .png");

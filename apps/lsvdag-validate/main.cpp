@@ -26,6 +26,7 @@ int main(int argc, char** argv) {
   app.add_flag("--full", full, "Check every byte of the file (the default)")->excludes(quickFlag);
   app.set_version_flag("--version", app::versionLine(program));
   if (const int rc = app::parseCommandLine(app, argc, argv); rc >= 0) return rc;
+  if (const int rc = app::refuseStandardStreams(program, {path}); rc >= 0) return rc;
 
   Result<ValidationReport> report =
       validateFile(path, quick ? ValidationMode::kQuick : ValidationMode::kFull);

@@ -101,6 +101,20 @@ TEST_F(ExitCodes, AnOptionThatDoesNotFitTheInputIsTwo) {
   EXPECT_FALSE(fileExists(png()));
 }
 
+TEST_F(ExitCodes, StandardStreamsAreRefusedAsUsage) {
+  const std::string says = "'-' (standard input or output) is not supported";
+  check({
+      {"- as input", kConvert, {"-", dir_.file("o.lsvdag")}, 2, says},
+      {"- as output", kConvert, {scene_, "-"}, 2, says},
+      {"- as --stats-json", kConvert, {scene_, dir_.file("o.svdag"), "--stats-json", "-"}, 2, says},
+      {"- as input", kInfo, {"-"}, 2, says},
+      {"- as input", kValidate, {"-"}, 2, says},
+      {"- as input", kDiff, {scene_, "-"}, 2, says},
+      {"- as input", kRender, {"-", "-o", png()}, 2, says},
+      {"- as output", kRender, {scene_, "-o", "-"}, 2, says},
+  });
+}
+
 TEST_F(ExitCodes, RefusingToLoseDataIsTwo) {
   const std::string kept = dir_.write("kept.lsvdag", "keep me");
   check({
