@@ -204,7 +204,25 @@ ProgressBar::ProgressBar(bool enabled)
   installInterruptHandlers();
 }
 
-ProgressBar::~ProgressBar() { finish(); }
+ProgressBar::~ProgressBar() {
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    stop_ = true;
+  }
+  wake_.notify_all();
+  if (ticker_.joinable()) ticker_.join();
+  finish();
+}
+
+void ProgressBar::tick() {
+  std::unique_lock<std::mutex> lock(mutex_);
+  while (!stop_) {
+    wake_.wait_for(lock, std::chrono::milliseconds(500));
+    if (stop_) break;
+    const auto now = std::chrono::steady_clock::now();
+    if (drawn_ && now - last_ >= std::chrono::milliseconds(450)) draw(lastProgress_, now);
+  }
+}
 
 ProgressCallback ProgressBar::callback() {
   return [this](const Progress& p) {
@@ -215,6 +233,8 @@ ProgressCallback ProgressBar::callback() {
 
 void ProgressBar::update(const Progress& p) {
   if (!enabled_) return;
+  std::lock_guard<std::mutex> lock(mutex_);
+  if (!ticker_.joinable()) ticker_ = std::thread([this] { tick(); });
   const auto now = std::chrono::steady_clock::now();
   const char* phase = p.phase ? p.phase : "";
   const bool newPhase = std::strcmp(phase, phase_.c_str()) != 0;
@@ -225,6 +245,12 @@ void ProgressBar::update(const Progress& p) {
   if (drawn_ && !newPhase && p.done != p.total && now - last_ < std::chrono::milliseconds(100)) {
     return;
   }
+  lastProgress_ = p;
+  lastProgress_.phase = phase_.c_str();
+  draw(lastProgress_, now);
+}
+
+void ProgressBar::draw(const Progress& p, std::chrono::steady_clock::time_point now) {
   last_ = now;
   const double phaseSeconds = std::chrono::duration<double>(now - phaseStart_).count();
   const double totalSeconds = std::chrono::duration<double>(now - start_).count();
@@ -238,6 +264,7 @@ void ProgressBar::update(const Progress& p) {
 }
 
 void ProgressBar::finish() {
+  std::lock_guard<std::mutex> lock(mutex_);
   if (!drawn_) return;
   std::fputs("\r\x1b[K", stderr);
   std::fflush(stderr);

@@ -3,8 +3,11 @@
 #pragma once
 
 #include <chrono>
+#include <condition_variable>
 #include <cstdint>
+#include <mutex>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "lsvdag/progress.h"
@@ -84,11 +87,14 @@ std::string formatProgress(const Progress& p, double phaseSeconds, double totalS
 std::string formatDuration(double seconds);
 
 /// A one-line progress bar on stderr, drawn only when stderr is a terminal
-/// and not disabled; silent when piped.
+/// and not disabled; silent when piped. While a phase reports nothing, a
+/// thread redraws the line twice a second, so that its clocks keep moving.
 class ProgressBar {
  public:
   explicit ProgressBar(bool enabled);
   ~ProgressBar();
+  ProgressBar(const ProgressBar&) = delete;
+  ProgressBar& operator=(const ProgressBar&) = delete;
   /// A callback to hand to the library.
   ProgressCallback callback();
   void update(const Progress& p);
@@ -96,6 +102,14 @@ class ProgressBar {
   void finish();
 
  private:
+  void draw(const Progress& p, std::chrono::steady_clock::time_point now);  // mutex_ held
+  void tick();
+
+  std::mutex mutex_;
+  std::condition_variable wake_;
+  std::thread ticker_;
+  bool stop_ = false;
+  Progress lastProgress_;
   bool enabled_;
   bool drawn_ = false;
   std::chrono::steady_clock::time_point start_, last_;

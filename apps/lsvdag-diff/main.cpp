@@ -74,7 +74,11 @@ int main(int argc, char** argv) {
   if (!a) return app::fail(program, a.status());
   Result<Dag> b = load(program, pathB, in, threads);
   if (!b) return app::fail(program, b.status());
+  // The walk reports nothing itself: the bar's clock shows it runs.
+  app::ProgressBar bar(true);
+  bar.update(Progress{"compare", 0, 0, 0});
   Result<VoxelDiff> d = diffVoxels(*a, *b);
+  bar.finish();
   if (!d)
     return app::fail(
         program, Status(d.status().code(), pathA + " vs " + pathB + ": " + d.status().message()));

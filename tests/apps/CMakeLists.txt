@@ -72,6 +72,19 @@ add_dependencies(lsvdag_exit_codes_cli_tests lsvdag-convert lsvdag-info lsvdag-v
                  lsvdag-render)
 gtest_discover_tests(lsvdag_exit_codes_cli_tests TEST_PREFIX "apps." DISCOVERY_TIMEOUT 60)
 
+# Every tool in a pseudo terminal: the progress bar advances.
+add_executable(lsvdag_progress_pty_tests progress_pty_test.cpp)
+target_link_libraries(lsvdag_progress_pty_tests PRIVATE lsvdag_test_support util GTest::gtest_main
+                      $<BUILD_INTERFACE:lsvdag_warnings>)
+target_compile_definitions(lsvdag_progress_pty_tests PRIVATE
+                           LSVDAG_CONVERT_EXE="$<TARGET_FILE:lsvdag-convert>"
+                           LSVDAG_INFO_EXE="$<TARGET_FILE:lsvdag-info>"
+                           LSVDAG_DIFF_EXE="$<TARGET_FILE:lsvdag-diff>"
+                           LSVDAG_RENDER_EXE="$<TARGET_FILE:lsvdag-render>"
+                           LSVDAG_SAMPLE_MESH="${PROJECT_SOURCE_DIR}/tests/data/sample-knot.drc")
+add_dependencies(lsvdag_progress_pty_tests lsvdag-convert lsvdag-info lsvdag-diff lsvdag-render)
+gtest_discover_tests(lsvdag_progress_pty_tests TEST_PREFIX "apps." DISCOVERY_TIMEOUT 60)
+
 find_package(PNG REQUIRED)
 add_executable(lsvdag_render_cli_tests render_test.cpp)
 target_link_libraries(lsvdag_render_cli_tests PRIVATE lsvdag_test_support PNG::PNG GTest::gtest_main

@@ -588,10 +588,14 @@ Result<LossyResult> compressLossyImpl(const Dag& dag, Dag* owned, const LossyOpt
   if (classes) {
     // Merges up to a transform: the result first (the classes expanded),
     // then the exact walk of the input against it.
+    if (options.progress && !options.progress({"rewire", 0, 0}))
+      return cancelled("the lossy pass was cancelled");
     const auto t4 = Clock::now();
     result.dag = detail::applyClassRewire(*classes, rewire, transforms);
     classes.reset();
     stats.rewiringSeconds = selectSeconds + secondsSince(t4);
+    if (options.progress && !options.progress({"error", 0, 0}))
+      return cancelled("the lossy pass was cancelled");
     const auto t3 = Clock::now();
     auto diff = diffVoxels(dag, result.dag);
     if (!diff.isOk()) return diff.status();
@@ -602,9 +606,13 @@ Result<LossyResult> compressLossyImpl(const Dag& dag, Dag* owned, const LossyOpt
     // The exact error, measured before the result exists: the walk compares
     // the input with itself rewired, whose voxels the result has (the
     // re-merge is lossless), so the two Dags are never needed whole at once.
+    if (options.progress && !options.progress({"error", 0, 0}))
+      return cancelled("the lossy pass was cancelled");
     const auto t3 = Clock::now();
     stats.voxelsChanged = detail::diffRewired(dag, rewire).differing;
     stats.measureSeconds = secondsSince(t3);
+    if (options.progress && !options.progress({"rewire", 0, 0}))
+      return cancelled("the lossy pass was cancelled");
     const auto t4 = Clock::now();
     result.dag = owned ? detail::reduceRewired(std::move(*owned), std::move(rewire))
                        : detail::reduceRewired(dag, rewire);

@@ -88,6 +88,16 @@ struct RateDistortion::Impl {
   bool progress(uint64_t done, uint64_t total) const {
     return !options.progress || options.progress({"lossy", done, total});
   }
+  // Progress once height h (walked from the top down) is done, in nodes:
+  // the heights with the most nodes take the longest.
+  bool heightDone(int h) const {
+    uint64_t done = 0, total = 0;
+    for (int k = kLeafHeight; k < dag.levels; ++k) {
+      total += dag.nodeCount(k);
+      if (k >= h) done += dag.nodeCount(k);
+    }
+    return progress(done, total);
+  }
 
   // The structure freedom at height h: height 3 is grouped by its exact
   // topology, height 4 at most by structure down to height 3.
@@ -278,8 +288,7 @@ Status RateDistortion::prepare() {
     s.lists.resize(static_cast<size_t>(s.dag.levels));
     for (int h = top; h >= kLeafHeight; --h) {
       s.lists[static_cast<size_t>(h)] = s.computeLists(h, 0);
-      if (!s.progress(static_cast<uint64_t>(top - h + 1), static_cast<uint64_t>(top - 1)))
-        return cancelled("the lossy pass was cancelled");
+      if (!s.heightDone(h)) return cancelled("the lossy pass was cancelled");
     }
   }
   s.prepared = true;
@@ -422,8 +431,7 @@ Result<RateDistortionSelection> RateDistortion::select(double gain, double tieGa
       std::vector<uint8_t>().swap(s.flags[hh]);
       if (s.releasable) std::vector<uint64_t>().swap((*s.releasable)[hh]);
     }
-    if (!s.progress(static_cast<uint64_t>(top - h + 1), static_cast<uint64_t>(top - 1)))
-      return cancelled("the lossy pass was cancelled");
+    if (!s.heightDone(h)) return cancelled("the lossy pass was cancelled");
   }
   return sel;
 }

@@ -320,6 +320,8 @@ Status writeVdb(const std::string& path, const Dag& dag, const VdbExportOptions&
   if (path.empty()) return ioError("cannot write a file with an empty path");
   auto grid = exportGrid(dag, options);
   if (!grid.isOk()) return Status(grid.status().code(), path + ": " + grid.status().message());
+  if (options.progress && !options.progress(Progress{"write", 0, 0, 0}))
+    return cancelled(path + ": the OpenVDB export was cancelled");
 
   return detail::replaceFileAtomically(path, [&](int fd, const std::string& temp) -> Status {
     try {
