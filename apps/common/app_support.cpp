@@ -82,6 +82,20 @@ int usage(const std::string& program, const std::string& message) {
   return kExitUsage;
 }
 
+int runGuarded(const std::string& program, const std::function<int()>& body) {
+  try {
+    return body();
+  } catch (const std::bad_alloc&) {
+    std::cerr << program
+              << ": out of memory: an allocation failed (give the process more memory, or a "
+                 "--memory-limit below what it has so that more is spilled to disk); no output "
+                 "was written\n";
+  } catch (const std::exception& e) {
+    std::cerr << program << ": internal error: " << e.what() << "\n";
+  }
+  return kExitFailure;
+}
+
 int refuseStandardStreams(const std::string& program, const std::vector<std::string>& paths) {
   for (const std::string& p : paths) {
     if (p == "-") {

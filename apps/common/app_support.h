@@ -5,6 +5,7 @@
 #include <chrono>
 #include <condition_variable>
 #include <cstdint>
+#include <functional>
 #include <mutex>
 #include <string>
 #include <thread>
@@ -58,6 +59,12 @@ int parseCommandLine(CLI::App& app, int argc, char** argv);
 /// kExitUsage: for an option that does not fit the input, found after
 /// reading it, as for one CLI11 refuses.
 int usage(const std::string& program, const std::string& message);
+
+/// Runs a tool's `body` and returns its exit status; an allocation that
+/// fails anywhere (an exception past the library's own handling) ends it
+/// with "program: out of memory ..." and kExitFailure instead of an abort,
+/// its temporary and spill files removed as the stack unwinds.
+int runGuarded(const std::string& program, const std::function<int()>& body);
 
 /// A usage error (kExitUsage, with the reason) when one of `paths` is "-":
 /// no tool reads standard input or writes standard output for a scene (a

@@ -10,7 +10,7 @@
 #include "pipeline.h"
 #include "report.h"
 
-int main(int argc, char** argv) {
+static int mainBody(int argc, char** argv) {
   using namespace lsvdag;
   const std::string program = "lsvdag-convert";
   convert::Options o;
@@ -40,4 +40,8 @@ int main(int argc, char** argv) {
               << (peak >> 20) << " MiB\n";
   }
   return app::kExitOk;
+}
+
+int main(int argc, char** argv) {
+  return lsvdag::app::runGuarded("lsvdag-convert", [&] { return mainBody(argc, argv); });
 }

@@ -32,7 +32,7 @@ Result<Dag> load(const std::string& program, const std::string& path, const app:
 
 }  // namespace
 
-int main(int argc, char** argv) {
+static int mainBody(int argc, char** argv) {
   const std::string program = "lsvdag-diff";
   CLI::App app{
       "Compares two scenes of the same levels voxel by voxel, exactly, without expanding\n"
@@ -97,4 +97,8 @@ int main(int argc, char** argv) {
                 static_cast<unsigned long long>(d->differing), 100.0 * d->error());
   }
   return app::kExitOk;
+}
+
+int main(int argc, char** argv) {
+  return lsvdag::app::runGuarded("lsvdag-diff", [&] { return mainBody(argc, argv); });
 }

@@ -299,7 +299,7 @@ int finish(const std::string& program) {
 
 }  // namespace
 
-int main(int argc, char** argv) {
+static int mainBody(int argc, char** argv) {
   const std::string program = "lsvdag-info";
   CLI::App app{
       "Prints what a .lsvdag file holds: format version, grid, node counts per height, "
@@ -393,4 +393,8 @@ int main(int argc, char** argv) {
     printBuilt(path, *scene, sizes);
   }
   return finish(program);
+}
+
+int main(int argc, char** argv) {
+  return lsvdag::app::runGuarded("lsvdag-info", [&] { return mainBody(argc, argv); });
 }

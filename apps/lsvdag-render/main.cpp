@@ -503,7 +503,7 @@ const char* kDescription =
 
 }  // namespace
 
-int main(int argc, char** argv) {
+static int mainBody(int argc, char** argv) {
   const std::string program = "lsvdag-render";
   CLI::App app{kDescription, program};
   Options o;
@@ -779,4 +779,8 @@ int main(int argc, char** argv) {
     return app::kExitFailure;
   }
   return app::kExitOk;
+}
+
+int main(int argc, char** argv) {
+  return lsvdag::app::runGuarded("lsvdag-render", [&] { return mainBody(argc, argv); });
 }

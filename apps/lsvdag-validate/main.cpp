@@ -7,7 +7,7 @@
 #include "app_support.h"
 #include "lsvdag/format.h"
 
-int main(int argc, char** argv) {
+static int mainBody(int argc, char** argv) {
   using namespace lsvdag;
   const std::string program = "lsvdag-validate";
   CLI::App app{
@@ -52,4 +52,8 @@ int main(int argc, char** argv) {
   }
   std::cout << ")\n";
   return app::kExitOk;
+}
+
+int main(int argc, char** argv) {
+  return lsvdag::app::runGuarded("lsvdag-validate", [&] { return mainBody(argc, argv); });
 }

@@ -98,6 +98,48 @@ TEST(ConvertFaults, SpillWriteFailureLeavesNoSpillFiles) {
   }
 }
 
+// Allocations that fail (a small `ulimit -v`) while building, in the lossy
+// pass and in the OpenVDB export: "out of memory", exit 1, nothing left.
+// (AddressSanitizer needs far more address space than any such limit.)
+TEST(ConvertFaults, OutOfMemoryIsAClearErrorThatLeavesNothing) {
+#if defined(__SANITIZE_ADDRESS__)
+  GTEST_SKIP() << "address-space limits do not apply under AddressSanitizer";
+#else
+  TempDir dir;
+  const std::string scene = dir.file("scene.lsvdag");
+  ASSERT_EQ(runApp(kConvert, {kSample, scene, "--levels", "10", "-q"}).exitCode, 0);
+  TempDir out;
+  struct Case {
+    std::vector<std::string> args;
+    uint64_t kib;
+  } cases[] = {
+      {{kSample, out.file("a.lsvdag"), "--levels", "12", "-q"}, 160000},
+      {{kSample, out.file("b.lsvdag"), "--levels", "12", "-q"}, 300000},
+      {{kSample, out.file("c.lsvdag"), "--levels", "11", "--lossy", "-q"}, 160000},
+      {{scene, out.file("d.vdb"), "-q"}, 130000},
+  };
+  // Where exactly memory runs out depends on the machine's libraries: each
+  // run either succeeds or fails cleanly, and most here run out.
+  int outOfMemory = 0;
+  for (const Case& c : cases) {
+    SCOPED_TRACE(c.args[1] + " at ulimit -v " + std::to_string(c.kib));
+    RunLimits limits;
+    limits.addressSpaceKiB = c.kib;
+    const AppRun r = runApp(kConvert, c.args, limits);
+    EXPECT_TRUE(r.exitCode == 0 || r.exitCode == 1) << r.exitCode << ": " << r.err;
+    if (r.exitCode == 1) {
+      ++outOfMemory;
+      EXPECT_TRUE(has(r.err, "out of memory") || has(r.err, "Cannot allocate memory")) << r.err;
+      EXPECT_FALSE(fileExists(c.args[1]));
+    }
+    for (const std::string& n : listDir(out.path())) {
+      EXPECT_EQ(n.find(".tmp-"), std::string::npos) << "left behind: " << n;
+    }
+  }
+  EXPECT_GE(outOfMemory, 2);
+#endif
+}
+
 // The tag of a process of this host that has ended: "HOST-PID" with the pid
 // of a child that has exited and been reaped.
 std::string deadProcessTag() {

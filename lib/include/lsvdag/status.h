@@ -56,6 +56,10 @@ inline Status unsupportedFormat(std::string m) {
 }
 inline Status ioError(std::string m) { return {StatusCode::kIoError, std::move(m)}; }
 inline Status outOfRange(std::string m) { return {StatusCode::kOutOfRange, std::move(m)}; }
+/// An allocation failed while doing `what`: kOutOfRange, saying so.
+inline Status outOfMemory(const std::string& what) {
+  return {StatusCode::kOutOfRange, "out of memory while " + what};
+}
 inline Status cancelled(std::string m) { return {StatusCode::kCancelled, std::move(m)}; }
 inline Status internalError(std::string m) { return {StatusCode::kInternal, std::move(m)}; }
 

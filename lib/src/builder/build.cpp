@@ -4,6 +4,7 @@
 #include <atomic>
 #include <condition_variable>
 #include <mutex>
+#include <new>
 #include <string>
 #include <thread>
 
@@ -123,7 +124,11 @@ Result<BuildResult> buildDag(VoxelSource& source, const BuildOptions& options) {
     size_t merged = 0;
     std::atomic<size_t> nextChunk{0};
     std::atomic<bool> stop{false};
-    auto work = [&]() {
+    // A worker that cannot go on (an allocation failed outside a chunk) says
+    // so here and stops; the merge then stops too.
+    Status workerFailure;
+    bool workerFailed = false;
+    auto workOn = [&]() {
       std::unique_ptr<ChunkWorker> worker = source.makeWorker();
       ChunkBuilder builder(C);
       std::vector<LeafEntry> bricks;
@@ -136,11 +141,15 @@ Result<BuildResult> buildDag(VoxelSource& source, const BuildOptions& options) {
           if (stop.load()) return;
         }
         ChunkResult r;
-        r.status = worker->leaves(chunks[i], bricks);
-        if (r.status.isOk()) r.status = checkBricks(bricks, brickLimit, chunks[i]);
-        if (r.status.isOk() && !bricks.empty()) {
-          r.voxels = brickVoxels(bricks);
-          r.dag = builder.build(bricks);
+        try {
+          r.status = worker->leaves(chunks[i], bricks);
+          if (r.status.isOk()) r.status = checkBricks(bricks, brickLimit, chunks[i]);
+          if (r.status.isOk() && !bricks.empty()) {
+            r.voxels = brickVoxels(bricks);
+            r.dag = builder.build(bricks);
+          }
+        } catch (const std::bad_alloc&) {
+          r.status = outOfMemory("building chunk " + std::to_string(i));
         }
         r.ready = true;
         {
@@ -150,14 +159,33 @@ Result<BuildResult> buildDag(VoxelSource& source, const BuildOptions& options) {
         cv.notify_all();
       }
     };
+    auto work = [&]() {
+      try {
+        workOn();
+      } catch (const std::bad_alloc&) {
+        std::lock_guard<std::mutex> lock(mu);
+        if (!workerFailed) workerFailure = outOfMemory("setting up a build thread");
+        workerFailed = true;
+        stop.store(true);
+      }
+      cv.notify_all();
+    };
     std::vector<std::thread> pool;
-    for (int t = 0; t < threads; ++t) pool.emplace_back(work);
+    try {
+      for (int t = 0; t < threads; ++t) pool.emplace_back(work);
+    } catch (const std::exception&) {  // no memory for another thread: go on with fewer
+    }
+    if (pool.empty()) return outOfMemory("starting the build's threads");
     Status failure;
     for (size_t i = 0; i < chunks.size() && failure.isOk(); ++i) {
       ChunkResult r;
       {
         std::unique_lock<std::mutex> lock(mu);
-        cv.wait(lock, [&] { return slots[i % window].ready; });
+        cv.wait(lock, [&] { return slots[i % window].ready || workerFailed; });
+        if (!slots[i % window].ready) {
+          failure = workerFailure;
+          break;
+        }
         r = std::move(slots[i % window]);
         slots[i % window] = ChunkResult{};
       }
@@ -165,8 +193,12 @@ Result<BuildResult> buildDag(VoxelSource& source, const BuildOptions& options) {
         failure = r.status;
       } else if (!r.dag.empty()) {
         voxels += r.voxels;
-        failure = tables->addChunk(r.dag);
-        nonEmptyChunks.push_back(chunks[i]);
+        try {
+          failure = tables->addChunk(r.dag);
+          nonEmptyChunks.push_back(chunks[i]);
+        } catch (const std::bad_alloc&) {
+          failure = outOfMemory("merging chunk " + std::to_string(i));
+        }
       }
       if (failure.isOk()) failure = report(i + 1);
       {

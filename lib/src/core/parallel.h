@@ -6,6 +6,8 @@
 #include <algorithm>
 #include <atomic>
 #include <cstddef>
+#include <exception>
+#include <mutex>
 #include <thread>
 #include <vector>
 
@@ -20,7 +22,8 @@ inline int resolveThreads(int threads) {
 /// Calls body(worker, begin, end) for consecutive blocks [begin, end) of
 /// [0, n), each at most `block` long, on up to `threads` threads (the
 /// caller's included); `worker` in [0, threads) names the thread, so that a
-/// body can keep scratch space per worker. `body` must not throw.
+/// body can keep scratch space per worker. An exception `body` throws (an
+/// allocation that fails) stops the work and is rethrown here.
 template <class Body>
 void parallelBlocksOnWorkers(size_t n, size_t block, int threads, const Body& body) {
   if (n == 0) return;
@@ -32,18 +35,32 @@ void parallelBlocksOnWorkers(size_t n, size_t block, int threads, const Body& bo
     return;
   }
   std::atomic<size_t> next{0};
+  // An exception (an allocation that fails) stops the handing out of blocks
+  // and is rethrown on the caller's thread once every worker has stopped.
+  std::mutex failedMutex;
+  std::exception_ptr failed;
   auto work = [&](size_t worker) {
-    for (;;) {
-      const size_t b = next.fetch_add(1, std::memory_order_relaxed);
-      if (b >= blocks) return;
-      body(worker, b * block, std::min(n, (b + 1) * block));
+    try {
+      for (;;) {
+        const size_t b = next.fetch_add(1, std::memory_order_relaxed);
+        if (b >= blocks) return;
+        body(worker, b * block, std::min(n, (b + 1) * block));
+      }
+    } catch (...) {
+      std::lock_guard<std::mutex> lock(failedMutex);
+      if (!failed) failed = std::current_exception();
+      next.store(blocks, std::memory_order_relaxed);
     }
   };
   std::vector<std::thread> pool;
   pool.reserve(workers - 1);
-  for (size_t t = 1; t < workers; ++t) pool.emplace_back(work, t);
+  try {
+    for (size_t t = 1; t < workers; ++t) pool.emplace_back(work, t);
+  } catch (...) {  // no thread could be started: the ones that were finish the work
+  }
   work(0);
   for (std::thread& t : pool) t.join();
+  if (failed) std::rethrow_exception(failed);
 }
 
 /// Calls body(begin, end) for consecutive blocks [begin, end) of [0, n), each

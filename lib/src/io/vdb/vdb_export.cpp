@@ -336,7 +336,9 @@ Status writeVdb(const std::string& path, const Dag& dag, const VdbExportOptions&
     }
     // OpenVDB does not check its writes: a full disk shows as a truncated file
     // or unpatched offsets, which the structural check finds.
-    if (Status s = detail::checkVdbFile(temp); !s.isOk()) {
+    if (Status s = detail::checkVdbFile(temp); s.code() == StatusCode::kIoError) {
+      return ioError(path + ": cannot check the written file: " + s.message());
+    } else if (!s.isOk()) {
       return ioError(path + ": the written file is incomplete (" + writeFailureReason(fd) +
                      "): " + s.message());
     }
