@@ -140,6 +140,42 @@ TEST(ConvertFaults, OutOfMemoryIsAClearErrorThatLeavesNothing) {
 #endif
 }
 
+// Writers of the same output at the same time: one complete file wins,
+// never a mix, and no temporary file stays.
+TEST(ConvertFaults, ConcurrentWritersLeaveOneCompleteFile) {
+  TempDir dir;
+  const std::string out = dir.file("shared.lsvdag");
+  const std::vector<std::string> levels = {"9", "10", "9", "10"};
+  std::vector<std::string> expected;
+  for (const char* l : {"9", "10"}) {
+    const std::string ref = dir.file(std::string("ref") + l + ".lsvdag");
+    ASSERT_EQ(runApp(kConvert, {kSample, ref, "--levels", l, "-q"}).exitCode, 0);
+    expected.push_back(readBytes(ref));
+  }
+  for (int round = 0; round < 5; ++round) {
+    std::vector<pid_t> pids;
+    for (const std::string& l : levels) {
+      const pid_t pid = ::fork();
+      if (pid == 0) {
+        ::execl(kConvert.c_str(), kConvert.c_str(), kSample.c_str(), out.c_str(), "--levels",
+                l.c_str(), "-q", "-f", static_cast<char*>(nullptr));
+        ::_exit(127);
+      }
+      pids.push_back(pid);
+    }
+    for (pid_t pid : pids) {
+      int status = 0;
+      ::waitpid(pid, &status, 0);
+      EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0);
+    }
+    const std::string got = readBytes(out);
+    EXPECT_TRUE(got == expected[0] || got == expected[1]) << "a mix of " << got.size() << " bytes";
+    for (const std::string& n : listDir(dir.path())) {
+      EXPECT_EQ(n.find(".tmp-"), std::string::npos) << "left behind: " << n;
+    }
+  }
+}
+
 // The tag of a process of this host that has ended: "HOST-PID" with the pid
 // of a child that has exited and been reaped.
 std::string deadProcessTag() {

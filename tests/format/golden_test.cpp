@@ -15,6 +15,7 @@
 #include <vector>
 
 #include "lsvdag/format.h"
+#include "lsvdag/view.h"
 #include "support/expect.h"
 #include "support/raw_file.h"
 #include "support/scenes.h"
@@ -193,6 +194,21 @@ TEST_P(ValidGolden, EveryTruncatedPrefixIsRejected) {
   }
 }
 
+// Point, box and ray queries over a view, as the tools make them.
+void exercise(const DagView& view) {
+  const uint32_t side = 1u << view.levels();
+  for (uint32_t k = 0; k < 8; ++k) {
+    (void)view.contains(k * side / 8, (7 - k) * side / 8, side / 2);
+  }
+  (void)view.countInBox({0, 0, 0}, {side, side, side});
+  for (int r = 0; r < 16; ++r) {
+    Ray ray;
+    ray.origin = {-1.0, 0.3 * side, 0.7 * side};
+    ray.direction = {1.0, 0.01 * r, -0.02 * r};
+    (void)view.castRay(ray);
+  }
+}
+
 TEST_P(ValidGolden, EverySingleBitFlipIsDetected) {
   std::vector<uint8_t> bytes = test::readBytes(path());
   ASSERT_FALSE(bytes.empty());
@@ -204,6 +220,11 @@ TEST_P(ValidGolden, EverySingleBitFlipIsDetected) {
       ASSERT_NE(full.status().code(), StatusCode::kInternal) << full.status().message();
       auto read = decodeFile(bytes.data(), bytes.size(), "flipped");
       ASSERT_FALSE(read) << "flip of bit " << bit << " of byte " << i << " was read";
+      // What lsvdag-info and lsvdag-render do with it: the header read, and
+      // a view (which does not check NODE at open) queried and ray cast;
+      // wrong answers are allowed, reads out of bounds are not.
+      (void)decodeFileInfo(bytes.data(), bytes.size(), "flipped");
+      if (auto view = DagView::fromEncoded(bytes, {}, "flipped")) exercise(*view);
       bytes[i] = static_cast<uint8_t>(bytes[i] ^ (1u << bit));
     }
   }
