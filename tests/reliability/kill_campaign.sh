@@ -15,7 +15,7 @@ convert=${1:?usage: kill_campaign.sh CONVERT MESH LEVELS KILLS [SEED]}
 mesh=${2:?}; levels=${3:?}; kills=${4:?}; RANDOM=${5:-15}
 work=$(mktemp -d); trap 'rm -rf "$work"' EXIT
 mkdir -p "$work/out" "$work/spill"
-echo "| configuration | full run (s) | kills | killed while running | output intact | nothing at a new path | previous file kept | new file complete | leftovers after kills (temporary, spill) | left after the next complete run |"
+echo "| configuration | full run (s) | kills | killed while running | output intact | nothing at a new path | previous file kept | new file complete | kills that left a temporary output, spill files | left after the next complete run |"
 echo "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|"
 for extra in "" "--zstd" "--lossy" "--lossy --zstd"; do
   name="lossless${extra:+ $extra}"; [ -n "$extra" ] && [ "${extra#--lossy}" != "$extra" ] && name="${extra}"
@@ -29,7 +29,8 @@ for extra in "" "--zstd" "--lossy" "--lossy --zstd"; do
   for ((k = 0; k < kills; k++)); do
     out="$work/out/scene.lsvdag"
     if ((k % 2)); then cp "$work/previous" "$out"; else rm -f "$out"; fi
-    delay=$(echo "scale=3; ($RANDOM % 1000) / 1000 * $full" | bc)
+    frac=$((RANDOM % 1000))
+    delay=$(echo "scale=3; $frac * $full / 1000" | bc)
     "$convert" "$mesh" "$out" "${args[@]}" 2>/dev/null &
     pid=$!
     sleep "$delay"
@@ -42,8 +43,10 @@ for extra in "" "--zstd" "--lossy" "--lossy --zstd"; do
     elif cmp -s "$out" "$work/reference.lsvdag"; then
       complete=$((complete + 1)); intact=$((intact + 1))
     fi
-    leftTemp=$((leftTemp + $(ls -A "$work/out" | grep -c '\.tmp-')))
-    leftSpill=$((leftSpill + $(ls -A "$work/spill" | wc -l)))
+    # What this kill left (the next run removes it once it gets that far).
+    temp=$(ls -A "$work/out" | grep -c '\.tmp-'); spill=$(ls -A "$work/spill" | wc -l)
+    ((temp > 0)) && leftTemp=$((leftTemp + 1))
+    ((spill > 0)) && leftSpill=$((leftSpill + 1))
   done
   # One complete run in the same folders removes what the killed ones left.
   "$convert" "$mesh" "$work/out/scene.lsvdag" "${args[@]}" 2>/dev/null
