@@ -49,6 +49,14 @@ inline uint64_t sceneLeaf(NodeRef n, uint64_t storedLeaf) {
   return storedLeaf;
 }
 
+// The key of a memo of walks over subtrees: (node, height, transform); a
+// node handle (a word or byte offset in a section of at most 2^34 bytes) is
+// below 2^36.
+inline uint64_t memoKey(NodeRef n, int h) {
+  return n.node | uint64_t{static_cast<uint32_t>(h)} << 36 |
+         uint64_t{static_cast<uint32_t>(n.transform.index())} << 44;
+}
+
 inline int octantOf(uint32_t x, uint32_t y, uint32_t z, int bit) {
   return static_cast<int>((x >> bit & 1) | (y >> bit & 1) << 1 | (z >> bit & 1) << 2);
 }
@@ -138,10 +146,7 @@ class BoxWalk {
   // than the DAG.
   uint64_t subtreeCells(NodeRef n, int h) {
     const bool memoised = h >= H_ + 4;
-    // The memo's key: (node, height, transform); a node handle (a word or
-    // byte offset in a section of at most 2^34 bytes) is below 2^36.
-    const uint64_t key = n.node | uint64_t{static_cast<uint32_t>(h)} << 36 |
-                         uint64_t{static_cast<uint32_t>(n.transform.index())} << 44;
+    const uint64_t key = memoKey(n, h);
     if (memoised) {
       const auto found = memo_.find(key);
       if (found != memo_.end()) return found->second;
@@ -330,8 +335,7 @@ class BoundsWalk {
   // The existing interior node `n` of height h > H.
   Box interior(NodeRef n, int h) {
     const bool memoised = h >= H_ + 4;
-    const uint64_t key = n.node | uint64_t{static_cast<uint32_t>(h)} << 36 |
-                         uint64_t{static_cast<uint32_t>(n.transform.index())} << 44;
+    const uint64_t key = memoKey(n, h);
     if (memoised) {
       const auto found = memo_.find(key);
       if (found != memo_.end()) return found->second;

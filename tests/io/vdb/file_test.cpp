@@ -122,6 +122,9 @@ TEST_F(VdbTest, ExportWithoutImportMetadataCentresVoxels) {
   dag.transform.voxelSize = 0.25;
   auto back = exportOk(dag);
   ASSERT_TRUE(back);
+  // The default grid: a BoolGrid (every reader opens it), class fog volume.
+  EXPECT_TRUE(back->isType<openvdb::BoolGrid>());
+  EXPECT_EQ(back->getGridClass(), openvdb::GRID_FOG_VOLUME);
   EXPECT_TRUE(sameCoords({{0, 0, 0}, {15, 3, 9}}, activeCoordsAny(*back)));
   const openvdb::Vec3d w = back->transform().indexToWorld(Coord(0, 0, 0));
   EXPECT_DOUBLE_EQ(w.x(), -1.0 + 0.125);

@@ -138,9 +138,11 @@ TEST_F(VdbTest, LargeActiveTileThroughChunks) {
     Dag dag = buildOk(*imp.source, bo);
     EXPECT_EQ(voxelCount(dag), imp.voxelCount);
     VdbExportOptions ex;
+    ex.type = VdbGridType::kMask;
     ex.metadata = imp.metadata;
     auto back = exportOk(dag, ex);
     ASSERT_TRUE(back);
+    ASSERT_TRUE(back->isType<openvdb::MaskGrid>());
     const auto& mask = static_cast<const openvdb::MaskGrid&>(*back);
     EXPECT_EQ(topologyMinus(*grid, mask), 0u);
     EXPECT_EQ(topologyMinus(mask, *grid), 0u);

@@ -52,9 +52,11 @@ void checkSharedFile(const std::string& name, const std::vector<SharedMode>& mod
                 imp->indexOrigin[1], imp->indexOrigin[2]);
 
     VdbExportOptions ex;
+    ex.type = VdbGridType::kMask;
     ex.metadata = imp->metadata;
     auto back = exportOk(dag, ex);
     ASSERT_TRUE(back);
+    ASSERT_TRUE(back->isType<openvdb::MaskGrid>());
     const auto& mask = static_cast<const openvdb::MaskGrid&>(*back);
     EXPECT_EQ(mask.activeVoxelCount(), imp->voxelCount);
     EXPECT_TRUE(sameMatrix(grid->transform(), back->transform()));
