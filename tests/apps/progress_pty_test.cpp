@@ -26,6 +26,7 @@ const std::string kInfo = LSVDAG_INFO_EXE;
 const std::string kSample = LSVDAG_SAMPLE_MESH;
 
 struct PtyRun {
+  bool started = false;  // false: the system has no pseudo terminal to give
   int exitCode = -1;
   std::vector<std::string> lines;  // what was drawn, split at '\r'
 };
@@ -36,6 +37,7 @@ PtyRun runInPty(const std::string& exe, const std::vector<std::string>& args) {
   int master = -1;
   const pid_t pid = ::forkpty(&master, nullptr, nullptr, nullptr);
   if (pid < 0) return r;
+  r.started = true;
   if (pid == 0) {
     std::vector<char*> argv;
     argv.push_back(const_cast<char*>(exe.c_str()));
@@ -125,6 +127,7 @@ class ProgressPty : public ::testing::Test {
   }
   static void TearDownTestSuite() { delete dir_; }
   static void expectAdvances(const PtyRun& r, const std::vector<std::string>& phases) {
+    if (!r.started) GTEST_SKIP() << "no pseudo terminal on this system (forkpty failed)";
     EXPECT_EQ(r.exitCode, 0);
     const Bar b = barOf(r);
     for (const std::string& p : phases) EXPECT_TRUE(b.phases.count(p)) << "no phase " << p;
