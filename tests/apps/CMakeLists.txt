@@ -1,4 +1,26 @@
 # The apps run as programs.
+#
+# lsvdag_app_test(<target> <source> APPS <app>... [LIBS <lib>...] [DEFINES <def>...])
+# A test program of `source` that runs the apps named: each is passed as
+# LSVDAG_<NAME>_EXE (lsvdag-convert: LSVDAG_CONVERT_EXE), the sample mesh as
+# LSVDAG_SAMPLE_MESH, and DEFINES as they are.
+function(lsvdag_app_test target source)
+  cmake_parse_arguments(T "" "" "APPS;LIBS;DEFINES" ${ARGN})
+  add_executable(${target} ${source})
+  target_link_libraries(${target} PRIVATE lsvdag_test_support ${T_LIBS} GTest::gtest_main
+                        $<BUILD_INTERFACE:lsvdag_warnings>)
+  set(defines "")
+  foreach(app IN LISTS T_APPS)
+    string(REPLACE "lsvdag-" "" name ${app})
+    string(TOUPPER ${name} name)
+    list(APPEND defines "LSVDAG_${name}_EXE=\"$<TARGET_FILE:${app}>\"")
+  endforeach()
+  list(APPEND defines "LSVDAG_SAMPLE_MESH=\"${PROJECT_SOURCE_DIR}/tests/data/sample-knot.drc\"")
+  target_compile_definitions(${target} PRIVATE ${defines} ${T_DEFINES})
+  add_dependencies(${target} ${T_APPS})
+  gtest_discover_tests(${target} TEST_PREFIX "apps." DISCOVERY_TIMEOUT 60)
+endfunction()
+
 add_executable(lsvdag_convert_cli_tests convert_test.cpp)
 target_link_libraries(lsvdag_convert_cli_tests PRIVATE lsvdag_test_support lsvdag::io GTest::gtest_main
                       $<BUILD_INTERFACE:lsvdag_warnings>)
@@ -36,54 +58,19 @@ target_compile_definitions(lsvdag_interrupt_cli_tests PRIVATE
 add_dependencies(lsvdag_interrupt_cli_tests lsvdag-convert)
 gtest_discover_tests(lsvdag_interrupt_cli_tests TEST_PREFIX "apps." DISCOVERY_TIMEOUT 60)
 
-add_executable(lsvdag_faults_cli_tests faults_test.cpp)
-target_link_libraries(lsvdag_faults_cli_tests PRIVATE lsvdag_test_support GTest::gtest_main
-                      $<BUILD_INTERFACE:lsvdag_warnings>)
-target_compile_definitions(lsvdag_faults_cli_tests PRIVATE
-                           LSVDAG_CONVERT_EXE="$<TARGET_FILE:lsvdag-convert>"
-                           LSVDAG_SAMPLE_MESH="${PROJECT_SOURCE_DIR}/tests/data/sample-knot.drc")
-add_dependencies(lsvdag_faults_cli_tests lsvdag-convert)
-gtest_discover_tests(lsvdag_faults_cli_tests TEST_PREFIX "apps." DISCOVERY_TIMEOUT 60)
+lsvdag_app_test(lsvdag_faults_cli_tests faults_test.cpp APPS lsvdag-convert)
 
 # The tools on hostile inputs (tests/data/hostile).
-add_executable(lsvdag_hostile_cli_tests hostile_test.cpp)
-target_link_libraries(lsvdag_hostile_cli_tests PRIVATE lsvdag_test_support GTest::gtest_main
-                      $<BUILD_INTERFACE:lsvdag_warnings>)
-target_compile_definitions(lsvdag_hostile_cli_tests PRIVATE
-                           LSVDAG_CONVERT_EXE="$<TARGET_FILE:lsvdag-convert>"
-                           LSVDAG_RENDER_EXE="$<TARGET_FILE:lsvdag-render>"
-                           LSVDAG_HOSTILE_DIR="${PROJECT_SOURCE_DIR}/tests/data/hostile"
-                           LSVDAG_SAMPLE_MESH="${PROJECT_SOURCE_DIR}/tests/data/sample-knot.drc")
-add_dependencies(lsvdag_hostile_cli_tests lsvdag-convert lsvdag-render)
-gtest_discover_tests(lsvdag_hostile_cli_tests TEST_PREFIX "apps." DISCOVERY_TIMEOUT 60)
+lsvdag_app_test(lsvdag_hostile_cli_tests hostile_test.cpp APPS lsvdag-convert lsvdag-render
+                DEFINES LSVDAG_HOSTILE_DIR="${PROJECT_SOURCE_DIR}/tests/data/hostile")
 
 # One exit-status convention for every tool: a row of the guide's table each.
-add_executable(lsvdag_exit_codes_cli_tests exit_codes_test.cpp)
-target_link_libraries(lsvdag_exit_codes_cli_tests PRIVATE lsvdag_test_support GTest::gtest_main
-                      $<BUILD_INTERFACE:lsvdag_warnings>)
-target_compile_definitions(lsvdag_exit_codes_cli_tests PRIVATE
-                           LSVDAG_CONVERT_EXE="$<TARGET_FILE:lsvdag-convert>"
-                           LSVDAG_INFO_EXE="$<TARGET_FILE:lsvdag-info>"
-                           LSVDAG_VALIDATE_EXE="$<TARGET_FILE:lsvdag-validate>"
-                           LSVDAG_DIFF_EXE="$<TARGET_FILE:lsvdag-diff>"
-                           LSVDAG_RENDER_EXE="$<TARGET_FILE:lsvdag-render>"
-                           LSVDAG_SAMPLE_MESH="${PROJECT_SOURCE_DIR}/tests/data/sample-knot.drc")
-add_dependencies(lsvdag_exit_codes_cli_tests lsvdag-convert lsvdag-info lsvdag-validate lsvdag-diff
-                 lsvdag-render)
-gtest_discover_tests(lsvdag_exit_codes_cli_tests TEST_PREFIX "apps." DISCOVERY_TIMEOUT 60)
+lsvdag_app_test(lsvdag_exit_codes_cli_tests exit_codes_test.cpp
+                APPS lsvdag-convert lsvdag-info lsvdag-validate lsvdag-diff lsvdag-render)
 
 # Every tool in a pseudo terminal: the progress bar advances.
-add_executable(lsvdag_progress_pty_tests progress_pty_test.cpp)
-target_link_libraries(lsvdag_progress_pty_tests PRIVATE lsvdag_test_support util GTest::gtest_main
-                      $<BUILD_INTERFACE:lsvdag_warnings>)
-target_compile_definitions(lsvdag_progress_pty_tests PRIVATE
-                           LSVDAG_CONVERT_EXE="$<TARGET_FILE:lsvdag-convert>"
-                           LSVDAG_INFO_EXE="$<TARGET_FILE:lsvdag-info>"
-                           LSVDAG_DIFF_EXE="$<TARGET_FILE:lsvdag-diff>"
-                           LSVDAG_RENDER_EXE="$<TARGET_FILE:lsvdag-render>"
-                           LSVDAG_SAMPLE_MESH="${PROJECT_SOURCE_DIR}/tests/data/sample-knot.drc")
-add_dependencies(lsvdag_progress_pty_tests lsvdag-convert lsvdag-info lsvdag-diff lsvdag-render)
-gtest_discover_tests(lsvdag_progress_pty_tests TEST_PREFIX "apps." DISCOVERY_TIMEOUT 60)
+lsvdag_app_test(lsvdag_progress_pty_tests progress_pty_test.cpp LIBS util
+                APPS lsvdag-convert lsvdag-info lsvdag-diff lsvdag-render)
 
 find_package(PNG REQUIRED)
 add_executable(lsvdag_render_cli_tests render_test.cpp)
