@@ -70,11 +70,14 @@ int parseCommandLine(CLI::App& app, int argc, char** argv) {
     std::cout << e.what() << "\n";
     return kExitOk;
   } catch (const CLI::ParseError& e) {
-    std::cerr << app.get_name() << ": " << e.what() << "\n"
-              << "Run with --help for more information.\n";
-    return kExitUsage;
+    return usage(app.get_name(), e.what());
   }
   return -1;
+}
+
+std::string lodExceeds(int lod, int levels, const std::string& path) {
+  return "--lod " + std::to_string(lod) + " exceeds the " + std::to_string(levels) + " levels of " +
+         path;
 }
 
 int usage(const std::string& program, const std::string& message) {

@@ -55,6 +55,10 @@ std::string versionLine(const std::string& program);
 /// error prints the message and returns kExitUsage; returns -1 to go on.
 int parseCommandLine(CLI::App& app, int argc, char** argv);
 
+/// "--lod 9 exceeds the 6 levels of PATH": the usage error of a level of
+/// detail past the scene's levels, in every tool.
+std::string lodExceeds(int lod, int levels, const std::string& path);
+
 /// Prints "program: message" and the --help hint on stderr and returns
 /// kExitUsage: for an option that does not fit the input, found after
 /// reading it, as for one CLI11 refuses.

@@ -28,10 +28,7 @@ bool parseFraction(const std::string& text, double& out) {
   return true;
 }
 
-int usage(const std::string& message) {
-  std::cerr << kProgram << ": " << message << "\nRun with --help for more information.\n";
-  return app::kExitUsage;
-}
+int usage(const std::string& message) { return app::usage(kProgram, message); }
 
 // Whether two paths name one existing file (through links too).
 bool sameFile(const std::string& a, const std::string& b) {

@@ -169,8 +169,7 @@ Result<Run> run(Options& o, app::ProgressBar& bar, std::string* usage) {
   }
   const auto t1b = Clock::now();
   if (o.lod > dag.levels) {
-    *usage = "--lod " + std::to_string(o.lod) + " exceeds the " + std::to_string(dag.levels) +
-             " levels of " + o.input;
+    *usage = app::lodExceeds(o.lod, dag.levels, o.input);
     return invalidArgument(*usage);
   }
   // A .vdb export applies the level of detail itself, keeping its transform.

@@ -66,8 +66,7 @@ static int mainBody(int argc, char** argv) {
   for (const std::string& p : {pathA, pathB})
     formats.push_back(app::builtInMemory(p) ? io::sceneFormatOf(p) : io::SceneFormat::kLsvdag);
   if (const std::string m = app::checkInputOptions(app, in, formats); !m.empty()) {
-    std::cerr << program << ": " << m << "\nRun with --help for more information.\n";
-    return app::kExitUsage;
+    return app::usage(program, m);
   }
 
   Result<Dag> a = load(program, pathA, in, threads);

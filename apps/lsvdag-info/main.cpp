@@ -338,20 +338,15 @@ static int mainBody(int argc, char** argv) {
   const bool built = app::builtInMemory(path);
   const io::SceneFormat format = built ? io::sceneFormatOf(path) : io::SceneFormat::kLsvdag;
   if (const std::string m = app::checkInputOptions(app, in, {format}); !m.empty()) {
-    std::cerr << program << ": " << m << "\nRun with --help for more information.\n";
-    return app::kExitUsage;
+    return app::usage(program, m);
   }
   if (contains.empty() && lod != 0) return app::usage(program, "--lod needs --contains");
-  auto lodExceeds = [&](int levels) {
-    return "--lod " + std::to_string(lod) + " exceeds the " + std::to_string(levels) +
-           " levels of " + path;
-  };
 
   if (!built) {
     if (!contains.empty()) {
       Result<FileInfo> info = readFileInfo(path);
       if (!info) return app::fail(program, info.status());
-      if (lod > info->levels) return app::usage(program, lodExceeds(info->levels));
+      if (lod > info->levels) return app::usage(program, app::lodExceeds(lod, info->levels, path));
       Result<DagView> view = DagView::openFile(path, ViewOptions{lod});
       if (!view) return app::fail(program, view.status());
       query(path, *view, contains, lod, json);
@@ -380,7 +375,8 @@ static int mainBody(int argc, char** argv) {
   if (!scene) return app::fail(program, scene.status());
   for (const std::string& note : scene->notes) std::cerr << program << ": note: " << note << "\n";
   if (!contains.empty()) {
-    if (lod > scene->dag.levels) return app::usage(program, lodExceeds(scene->dag.levels));
+    if (lod > scene->dag.levels)
+      return app::usage(program, app::lodExceeds(lod, scene->dag.levels, path));
     Result<DagView> view = builtView(*scene, path, lod);
     if (!view) return app::fail(program, view.status());
     query(path, *view, contains, lod, json);

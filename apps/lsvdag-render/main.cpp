@@ -92,10 +92,7 @@ bool endsWithPng(const std::string& path) {
   return tail == ".png";
 }
 
-int usage(const std::string& program, const std::string& message) {
-  std::cerr << program << ": " << message << "\nRun with --help for more information.\n";
-  return app::kExitUsage;
-}
+using app::usage;
 
 // The world axes of the up frame of --up: `right`, `up` and `front` (towards
 // the default eye), a rotation of (x, y, z): for --up y they are +x, +y, +z,
@@ -410,8 +407,7 @@ Result<Scene> openScene(const std::string& path, const Options& o, std::string& 
   Scene scene;
   auto lodFits = [&](int levels) {
     if (o.lod <= levels) return true;
-    usageError = "--lod " + std::to_string(o.lod) + " exceeds the " + std::to_string(levels) +
-                 " levels of " + path;
+    usageError = app::lodExceeds(o.lod, levels, path);
     return false;
   };
   if (!app::builtInMemory(path)) {
