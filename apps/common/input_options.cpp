@@ -5,6 +5,7 @@
 #include <cctype>
 
 #include "CLI/CLI.hpp"
+#include "core/memory.h"
 #include "lsvdag/dag.h"
 
 namespace lsvdag::app {
@@ -127,11 +128,7 @@ std::string checkInputOptions(const CLI::App& app, InputOptions& o,
   return "";
 }
 
-uint64_t defaultMemoryLimit() {
-  const long pages = sysconf(_SC_PHYS_PAGES), page = sysconf(_SC_PAGESIZE);
-  if (pages <= 0 || page <= 0) return 0;
-  return static_cast<uint64_t>(pages) * static_cast<uint64_t>(page) / 2;
-}
+uint64_t defaultMemoryLimit() { return detail::halfPhysicalMemory(); }
 
 uint64_t remainingBudget(uint64_t limit) {
   releaseFreeMemory();

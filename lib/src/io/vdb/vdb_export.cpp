@@ -20,6 +20,7 @@
 #include <vector>
 
 #include "core/file_io.h"
+#include "core/memory.h"
 #include "io/vdb/mask_blocks.h"
 #include "io/vdb/preparse.h"
 #include "io/vdb/vdb_util.h"
@@ -92,7 +93,9 @@ ExportPlacement exportPlacement(const GridTransform& t, const Metadata& meta, bo
 }
 
 // Occurrences in the expanded scene of the nodes of each height h in
-// [3, levels] (index h), counted top-down over the Dag's pointers.
+// [3, levels] (index h), counted top-down over the Dag's pointers. The sums
+// of detail::effectiveRefCounts() per height, without its table of a count
+// per node (two heights at a time here: the export runs near the limit).
 std::vector<double> occurrencesPerHeight(const Dag& dag) {
   std::vector<double> perHeight(static_cast<size_t>(dag.levels) + 1, 0.0);
   if (dag.empty() || dag.levels < 3) return perHeight;
@@ -133,6 +136,11 @@ double gridBytes(const std::vector<double>& occurrences, int lod) {
          at(12) * (sizeof(Internal5) + kAllocation);
 }
 
+double gridBytesOf(VdbGridType type, const std::vector<double>& occurrences, int lod) {
+  return type == VdbGridType::kBool ? gridBytes<openvdb::BoolGrid>(occurrences, lod)
+                                    : gridBytes<openvdb::MaskGrid>(occurrences, lod);
+}
+
 std::string gib(double bytes) {
   char text[64];
   if (bytes < double(1 << 30)) {
@@ -145,7 +153,7 @@ std::string gib(double bytes) {
 }
 
 template <typename GridT>
-typename GridT::Ptr buildGrid(const Dag& dag, const int64_t indexOrigin[3],
+typename GridT::Ptr buildGrid(const Dag& dag, const int64_t indexOrigin[3], uint64_t total,
                               const ProgressCallback& progress, bool* cancelled) {
   using TreeT = typename GridT::TreeType;
   using LeafT = typename TreeT::LeafNodeType;
@@ -177,7 +185,6 @@ typename GridT::Ptr buildGrid(const Dag& dag, const int64_t indexOrigin[3],
   };
 
   // Depth-first over the Dag down to height 3, never below.
-  const uint64_t total = static_cast<uint64_t>(occurrencesPerHeight(dag)[3]);
   uint64_t done = 0;
   forEachNodeAt(dag, 3, [&](uint32_t node, uint32_t x, uint32_t y, uint32_t z) {
     if (*cancelled) return;  // the walk cannot stop; what is left is skipped
@@ -240,19 +247,20 @@ Result<openvdb::GridBase::Ptr> exportGrid(const Dag& dag, const VdbExportOptions
   }
 
   // OpenVDB holds the whole grid: refuse up front what cannot fit.
-  uint64_t limit = options.memoryLimit;
-  if (limit == 0) {
-    const long pages = ::sysconf(_SC_PHYS_PAGES), page = ::sysconf(_SC_PAGESIZE);
-    limit = pages > 0 && page > 0 ? uint64_t(pages) * uint64_t(page) / 2 : 0;
-  }
-  const double need = vdbExportBytes(dag, options.type, options.lod);
+  const uint64_t limit =
+      options.memoryLimit != 0 ? options.memoryLimit : detail::halfPhysicalMemory();
+  // Counted once: the estimate, the levels of detail that would fit, the
+  // leaves of the message and of the progress all come from it.
+  const std::vector<double> occurrences = occurrencesPerHeight(dag);
+  const double leaves =
+      occurrences.empty() ? 0.0
+                          : occurrences[static_cast<size_t>(std::min(dag.levels, 3 + options.lod))];
+  const double need = dag.empty() ? 0.0 : gridBytesOf(options.type, occurrences, options.lod);
   if (limit != 0 && need > double(limit)) {
     int fits = -1;
     for (int lod = options.lod + 1; lod <= dag.levels && fits < 0; ++lod) {
-      if (vdbExportBytes(dag, options.type, lod) <= double(limit)) fits = lod;
+      if (gridBytesOf(options.type, occurrences, lod) <= double(limit)) fits = lod;
     }
-    const double leaves =
-        occurrencesPerHeight(dag)[static_cast<size_t>(std::min(dag.levels, 3 + options.lod))];
     char count[32];
     std::snprintf(count, sizeof(count), "%.4g", leaves);
     return outOfRange(
@@ -265,9 +273,11 @@ Result<openvdb::GridBase::Ptr> exportGrid(const Dag& dag, const VdbExportOptions
   bool cancelled = false;
   try {
     if (options.type == VdbGridType::kBool) {
-      grid = buildGrid<openvdb::BoolGrid>(*src, place.indexOrigin, options.progress, &cancelled);
+      grid = buildGrid<openvdb::BoolGrid>(*src, place.indexOrigin, uint64_t(leaves),
+                                          options.progress, &cancelled);
     } else {
-      grid = buildGrid<openvdb::MaskGrid>(*src, place.indexOrigin, options.progress, &cancelled);
+      grid = buildGrid<openvdb::MaskGrid>(*src, place.indexOrigin, uint64_t(leaves),
+                                          options.progress, &cancelled);
     }
     if (cancelled) return lsvdag::cancelled("the OpenVDB export was cancelled");
     // Occupancy: 1 (true, active) inside, 0 (the background) outside, as a
@@ -311,9 +321,7 @@ static std::string writeFailureReason(int fd) {
 
 double vdbExportBytes(const Dag& dag, VdbGridType type, int lod) {
   if (dag.empty() || lod < 0 || lod > dag.levels) return 0;
-  const std::vector<double> occurrences = occurrencesPerHeight(dag);
-  return type == VdbGridType::kBool ? gridBytes<openvdb::BoolGrid>(occurrences, lod)
-                                    : gridBytes<openvdb::MaskGrid>(occurrences, lod);
+  return gridBytesOf(type, occurrencesPerHeight(dag), lod);
 }
 
 Status writeVdb(const std::string& path, const Dag& dag, const VdbExportOptions& options) {

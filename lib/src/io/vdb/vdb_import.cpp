@@ -22,6 +22,7 @@
 #include <utility>
 #include <vector>
 
+#include "core/memory.h"
 #include "core/text.h"
 #include "io/vdb/mask_blocks.h"
 #include "io/vdb/preparse.h"
@@ -380,11 +381,8 @@ Result<VdbImport> openVdb(const std::string& path, const VdbImportOptions& optio
   const std::string context = path + ": grid " + detail::quoted(name);
   if (options.checkedRead) {
     detail::TrialReadLimits limits;
-    uint64_t memory = options.readMemoryLimit;
-    if (memory == 0) {
-      const long pages = ::sysconf(_SC_PHYS_PAGES), page = ::sysconf(_SC_PAGESIZE);
-      memory = pages > 0 && page > 0 ? uint64_t(pages) * uint64_t(page) / 2 : 0;
-    }
+    uint64_t memory =
+        options.readMemoryLimit != 0 ? options.readMemoryLimit : detail::halfPhysicalMemory();
     struct stat st;
     const double fileBytes = ::stat(path.c_str(), &st) == 0 ? double(st.st_size) : 0.0;
     // A grid takes a few times its file's bytes in memory; a damaged length
