@@ -1,7 +1,6 @@
 // lsvdag-render: a picture of a scene by ray casting, written as PNG; with
 // --compare, the pixels where two scenes differ are drawn red. A .lsvdag file
 // is mapped; a mesh, .vdb or .svdag input is built in memory first.
-#include <png.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -10,7 +9,6 @@
 #include <cerrno>
 #include <chrono>
 #include <cmath>
-#include <csetjmp>
 #include <cstdint>
 #include <cstdio>
 #include <cstdlib>
@@ -22,25 +20,24 @@
 
 #include "CLI/CLI.hpp"
 #include "app_support.h"
+#include "camera.h"
 #include "core/file_io.h"
 #include "core/text.h"
 #include "input_options.h"
 #include "lsvdag/format.h"
 #include "lsvdag/io/scene_io.h"
 #include "lsvdag/view.h"
+#include "png_writer.h"
 
 namespace {
 
 using namespace lsvdag;
-using V3 = std::array<double, 3>;
+using namespace render;  // NOLINT: this tool's camera and PNG writer
 using Clock = std::chrono::steady_clock;
 
-constexpr double kPi = 3.14159265358979323846;
 constexpr int kMaxImageSide = 16384;
 constexpr int kMaxSamples = 16;
 constexpr size_t kRaysPerBatch = size_t{1} << 18;
-// The fraction of the view the default camera fills with the occupied box.
-constexpr double kFill = 0.95;
 // From the target towards the default eye, in the up frame (right, up, front).
 constexpr V3 kDefaultViewDirection = {0.55, 0.45, 1.0};
 // Towards the light, in the up frame.
@@ -66,16 +63,6 @@ uint64_t mix64(uint64_t z) {
   return z ^ (z >> 31);
 }
 
-V3 add(const V3& a, const V3& b) { return {a[0] + b[0], a[1] + b[1], a[2] + b[2]}; }
-V3 sub(const V3& a, const V3& b) { return {a[0] - b[0], a[1] - b[1], a[2] - b[2]}; }
-V3 scale(const V3& a, double s) { return {a[0] * s, a[1] * s, a[2] * s}; }
-double dot(const V3& a, const V3& b) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; }
-double length(const V3& a) { return std::sqrt(dot(a, a)); }
-V3 normalized(const V3& a) { return scale(a, 1.0 / length(a)); }
-V3 cross(const V3& a, const V3& b) {
-  return {a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]};
-}
-
 std::string vecText(const V3& v) {
   return detail::formatNumber(v[0]) + " " + detail::formatNumber(v[1]) + " " +
          detail::formatNumber(v[2]);
@@ -93,139 +80,6 @@ bool endsWithPng(const std::string& path) {
 }
 
 using app::usage;
-
-// The world axes of the up frame of --up: `right`, `up` and `front` (towards
-// the default eye), a rotation of (x, y, z): for --up y they are +x, +y, +z,
-// for --up z +x, +z, -y, for --up x -y, +x, +z.
-struct UpFrame {
-  char name = 'y';
-  int upAxis = 1;
-  V3 right, up, front;
-
-  V3 toWorld(const V3& v) const {
-    return add(scale(right, v[0]), add(scale(up, v[1]), scale(front, v[2])));
-  }
-  // 0, 1 or 2: which of right, up and front lies along world axis `a`.
-  int roleOf(int a) const {
-    if (right[a] != 0) return 0;
-    return up[a] != 0 ? 1 : 2;
-  }
-};
-
-bool makeUpFrame(const std::string& name, UpFrame* f) {
-  if (name == "y") {
-    *f = {'y', 1, {1, 0, 0}, {0, 1, 0}, {0, 0, 1}};
-  } else if (name == "z") {
-    *f = {'z', 2, {1, 0, 0}, {0, 0, 1}, {0, -1, 0}};
-  } else if (name == "x") {
-    *f = {'x', 0, {0, -1, 0}, {1, 0, 0}, {0, 0, 1}};
-  } else {
-    return false;
-  }
-  return true;
-}
-
-// A pinhole camera, or with `ortho` a parallel one. Pixel coordinates (px,
-// py) are continuous: pixel (x, y) is [x, x + 1) x [y, y + 1), x to the
-// right, y down; sx = (2 px / width - 1), sy = (1 - 2 py / height).
-// Perspective: the ray from the eye with direction forward + sx tan(fov/2)
-// aspect right + sy tan(fov/2) up. Ortho: the ray with direction forward
-// from eye + sx w/2 right + sy w/(2 aspect) up, w the ortho width.
-struct Camera {
-  V3 eye, target, forward, right, up;
-  double tanHalfFov = 0, aspect = 1;
-  bool ortho = false;
-  double halfWidth = 0;  // ortho: half the view's width in world units
-  int width = 1, height = 1;
-
-  V3 direction(double px, double py) const {
-    if (ortho) return forward;
-    const double sx = (2.0 * px / width - 1.0) * tanHalfFov * aspect;
-    const double sy = (1.0 - 2.0 * py / height) * tanHalfFov;
-    return add(forward, add(scale(right, sx), scale(up, sy)));
-  }
-  V3 origin(double px, double py) const {
-    if (!ortho) return eye;
-    const double sx = (2.0 * px / width - 1.0) * halfWidth;
-    const double sy = (1.0 - 2.0 * py / height) * halfWidth / aspect;
-    return add(eye, add(scale(right, sx), scale(up, sy)));
-  }
-};
-
-Camera makeCamera(const V3& eye, const V3& target, double fovDegrees, int width, int height,
-                  const UpFrame& frame) {
-  Camera c;
-  c.eye = eye;
-  c.target = target;
-  c.width = width;
-  c.height = height;
-  c.aspect = static_cast<double>(width) / height;
-  c.tanHalfFov = std::tan(fovDegrees * kPi / 360.0);
-  c.forward = normalized(sub(target, eye));
-  V3 upHint = frame.up;
-  if (length(cross(c.forward, upHint)) < 1e-6) upHint = frame.front;  // looking along the up axis
-  c.right = normalized(cross(c.forward, upHint));
-  c.up = cross(c.right, c.forward);
-  return c;
-}
-
-V3 corner(const V3& lo, const V3& hi, int i) {
-  return {i & 1 ? hi[0] : lo[0], i & 2 ? hi[1] : lo[1], i & 4 ? hi[2] : lo[2]};
-}
-
-// The distance from the target, along the camera's axis, at which every
-// corner of the world box [lo, hi] lies inside kFill of the view of `c`.
-double frameDistance(const Camera& c, const V3& lo, const V3& hi) {
-  const double tanY = kFill * c.tanHalfFov, tanX = tanY * c.aspect;
-  double distance = 0;
-  for (int i = 0; i < 8; ++i) {
-    const V3 q = sub(corner(lo, hi, i), c.target);
-    // At eye distance d the corner's depth is d + dot(q, forward).
-    const double towards = -dot(q, c.forward);
-    distance = std::max(distance, std::abs(dot(q, c.right)) / tanX + towards);
-    distance = std::max(distance, std::abs(dot(q, c.up)) / tanY + towards);
-  }
-  return distance > 0 ? distance : 1.0;
-}
-
-// Moves the perspective camera `c` (keeping its direction) to where the box
-// [lo, hi] fills the view: each corner inside kFill of the view, the extreme
-// corners on the edges of kFill along the binding dimension and centred
-// along the other. With a = dot(p, right), b = dot(p, up), c = dot(p,
-// forward) of a corner p and the eye at (ea, eb, ec), a corner is in view
-// when |a - ea| <= tx (c - ec); the tightest ea, ec meet the extreme corners
-// max(a - tx c) = ea - tx ec and min(a + tx c) = ea + tx ec. The eye takes
-// the smaller ec of the two dimensions; the target is the point on the axis
-// at the depth of the box's centre.
-void fitPerspective(Camera& c, const V3& lo, const V3& hi) {
-  const double ty = kFill * c.tanHalfFov, tx = ty * c.aspect;
-  double pa = -1e300, qa = 1e300, pb = -1e300, qb = 1e300;
-  for (int i = 0; i < 8; ++i) {
-    const V3 p = corner(lo, hi, i);
-    const double a = dot(p, c.right), b = dot(p, c.up), d = dot(p, c.forward);
-    pa = std::max(pa, a - tx * d);
-    qa = std::min(qa, a + tx * d);
-    pb = std::max(pb, b - ty * d);
-    qb = std::min(qb, b + ty * d);
-  }
-  const double ea = (pa + qa) / 2, eb = (pb + qb) / 2;
-  const double ec = std::min((qa - pa) / (2 * tx), (qb - pb) / (2 * ty));
-  c.eye = add(scale(c.right, ea), add(scale(c.up, eb), scale(c.forward, ec)));
-  const double depth = dot(scale(add(lo, hi), 0.5), c.forward) - ec;
-  c.target = add(c.eye, scale(c.forward, depth > 0 ? depth : 1.0));
-}
-
-// The ortho width at which the projection of the box [lo, hi] onto the view
-// plane of `c`, about the view's centre, fills kFill of the view.
-double orthoFrameWidth(const Camera& c, const V3& lo, const V3& hi) {
-  double half = 0;
-  for (int i = 0; i < 8; ++i) {
-    const V3 q = sub(corner(lo, hi, i), c.eye);
-    half = std::max(half, std::abs(dot(q, c.right)));
-    half = std::max(half, std::abs(dot(q, c.up)) * c.aspect);
-  }
-  return half > 0 ? 2 * half / kFill : 1.0;
-}
 
 uint8_t to8(double v) { return static_cast<uint8_t>(std::lround(255.0 * std::clamp(v, 0.0, 1.0))); }
 
@@ -314,70 +168,6 @@ struct Shader {
 bool sameHit(const RayHit& a, const RayHit& b) {
   if (a.hit != b.hit) return false;
   return !a.hit || a.cell == b.cell;
-}
-
-struct PngError {
-  char message[200] = "";
-  std::jmp_buf jump;
-};
-
-void onPngError(png_structp png, png_const_charp message) {
-  auto* e = static_cast<PngError*>(png_get_error_ptr(png));
-  std::snprintf(e->message, sizeof e->message, "%s", message);
-  std::longjmp(e->jump, 1);
-}
-
-void onPngWarning(png_structp, png_const_charp) {}
-
-// Encodes 8-bit RGB rows to `file`; no time or text chunks, so the bytes
-// depend on the pixels only. Returns "" or the reason of the failure.
-std::string encodePng(std::FILE* file, const std::vector<uint8_t>& rgb, int width, int height) {
-  std::vector<png_const_bytep> rows(static_cast<size_t>(height));
-  for (int y = 0; y < height; ++y) rows[y] = rgb.data() + static_cast<size_t>(y) * width * 3;
-  PngError error;
-  png_structp png =
-      png_create_write_struct(PNG_LIBPNG_VER_STRING, &error, onPngError, onPngWarning);
-  if (png == nullptr) return "cannot start the PNG encoder";
-  png_infop info = png_create_info_struct(png);
-  if (info == nullptr) {
-    png_destroy_write_struct(&png, nullptr);
-    return "cannot start the PNG encoder";
-  }
-  if (setjmp(error.jump)) {
-    png_destroy_write_struct(&png, &info);
-    return std::string("PNG encoding failed: ") + error.message;
-  }
-  png_init_io(png, file);
-  png_set_compression_level(png, 9);
-  png_set_IHDR(png, info, static_cast<png_uint_32>(width), static_cast<png_uint_32>(height), 8,
-               PNG_COLOR_TYPE_RGB, PNG_INTERLACE_NONE, PNG_COMPRESSION_TYPE_DEFAULT,
-               PNG_FILTER_TYPE_DEFAULT);
-  png_write_info(png, info);
-  png_write_rows(png, const_cast<png_bytepp>(rows.data()), static_cast<png_uint_32>(height));
-  png_write_end(png, nullptr);
-  png_destroy_write_struct(&png, &info);
-  return "";
-}
-
-// Writes the PNG through the library's atomic replacement (a temporary file
-// next to `path`, renamed into place): on failure nothing is left behind and
-// an existing `path` is kept.
-Status writePng(const std::string& path, const std::vector<uint8_t>& rgb, int width, int height) {
-  return detail::replaceFileAtomically(path, [&](int fd, const std::string&) -> Status {
-    // stdio for libpng on a descriptor of its own: the caller closes `fd`.
-    const int own = ::dup(fd);
-    std::FILE* file = own < 0 ? nullptr : ::fdopen(own, "wb");
-    if (file == nullptr) {
-      const int err = errno;
-      if (own >= 0) ::close(own);
-      return ioError(path + ": cannot open for writing: " + std::strerror(err));
-    }
-    std::string problem = encodePng(file, rgb, width, height);
-    if (std::fflush(file) != 0 && problem.empty()) problem = std::strerror(errno);
-    if (std::fclose(file) != 0 && problem.empty()) problem = std::strerror(errno);
-    if (!problem.empty()) return ioError(path + ": write failed: " + problem);
-    return Status::ok();
-  });
 }
 
 struct Options {
