@@ -141,6 +141,7 @@ Result<BuildResult> buildDag(VoxelSource& source, const BuildOptions& options) {
           if (stop.load()) return;
         }
         ChunkResult r;
+        bool broken = false;  // an allocation failed: the builder's state is not to be trusted
         try {
           r.status = worker->leaves(chunks[i], bricks);
           if (r.status.isOk()) r.status = checkBricks(bricks, brickLimit, chunks[i]);
@@ -150,6 +151,7 @@ Result<BuildResult> buildDag(VoxelSource& source, const BuildOptions& options) {
           }
         } catch (const std::bad_alloc&) {
           r.status = outOfMemory("building chunk " + std::to_string(i));
+          broken = true;
         }
         r.ready = true;
         {
@@ -157,6 +159,9 @@ Result<BuildResult> buildDag(VoxelSource& source, const BuildOptions& options) {
           slots[i % window] = std::move(r);
         }
         cv.notify_all();
+        // The merge stops at this chunk's error; this worker stops here, since
+        // its builder may be half-way through a change.
+        if (broken) return;
       }
     };
     auto work = [&]() {
