@@ -1,7 +1,7 @@
 // OpenVDB export (lsvdag/io/vdb_io.h, lsvdag/io/vdb_grid.h): a Dag becomes a
 // MaskGrid or BoolGrid whose leaves are built from the Dag's height-3 nodes,
 // each distinct node's mask converted once (mask_blocks.h).
-#include <openvdb/io/File.h>
+#include <openvdb/io/Archive.h>
 #include <openvdb/openvdb.h>
 #include <sys/stat.h>
 #include <unistd.h>
@@ -15,8 +15,12 @@
 #include <cstdlib>
 #include <exception>
 #include <memory>
+#include <new>
+#include <ostream>
+#include <streambuf>
 #include <string>
 #include <type_traits>
+#include <utility>
 #include <vector>
 
 #include "core/file_io.h"
@@ -299,11 +303,88 @@ Result<openvdb::GridBase::Ptr> exportGrid(const Dag& dag, const VdbExportOptions
         grid->insertMeta("lsvdag_" + key, openvdb::StringMetadata(value));
       }
     }
+  } catch (const std::bad_alloc&) {
+    return outOfMemory("building the OpenVDB grid");
   } catch (const std::exception& e) {
     return internalError(std::string("building the OpenVDB grid failed: ") + detail::shortWhat(e));
   }
   return grid;
 }
+
+// An output stream buffer over a file descriptor that remembers the first
+// failed write, with its reason: OpenVDB does not check its stream, so what
+// the file is missing is learnt here, exactly. Seeks (OpenVDB goes back to
+// patch a grid's offsets) write out what is buffered first.
+class FdWriteBuffer : public std::streambuf {
+ public:
+  FdWriteBuffer(int fd, std::string path) : fd_(fd), path_(std::move(path)), buffer_(1 << 20) {
+    setp(buffer_.data(), buffer_.data() + buffer_.size());
+  }
+
+  /// Writes out what is buffered: the first failure of all the writes.
+  Status finish() {
+    flushBuffer();
+    return status_;
+  }
+
+ protected:
+  int_type overflow(int_type c) override {
+    if (!flushBuffer()) return traits_type::eof();
+    if (!traits_type::eq_int_type(c, traits_type::eof())) {
+      *pptr() = traits_type::to_char_type(c);
+      pbump(1);
+    }
+    return traits_type::not_eof(c);
+  }
+
+  int sync() override { return flushBuffer() ? 0 : -1; }
+
+  pos_type seekoff(off_type off, std::ios_base::seekdir dir,
+                   std::ios_base::openmode which) override {
+    if (!(which & std::ios_base::out) || !flushBuffer()) return pos_type(off_type(-1));
+    const off_type base = dir == std::ios_base::beg   ? 0
+                          : dir == std::ios_base::cur ? off_type(position_)
+                                                      : off_type(end_);
+    if (base + off < 0) return pos_type(off_type(-1));
+    position_ = uint64_t(base + off);
+    return pos_type(off_type(position_));
+  }
+
+  pos_type seekpos(pos_type pos, std::ios_base::openmode which) override {
+    return seekoff(off_type(pos), std::ios_base::beg, which);
+  }
+
+ private:
+  bool flushBuffer() {
+    if (!status_.isOk()) return false;
+    const size_t n = size_t(pptr() - pbase());
+    if (n > 0) {
+      status_ = detail::writeAllBytesAt(fd_, reinterpret_cast<const uint8_t*>(pbase()), n,
+                                        position_, path_);
+      if (!status_.isOk()) return false;
+      position_ += n;
+      end_ = std::max(end_, position_);
+    }
+    setp(buffer_.data(), buffer_.data() + buffer_.size());
+    return true;
+  }
+
+  int fd_;
+  std::string path_;
+  std::vector<char> buffer_;
+  uint64_t position_ = 0, end_ = 0;
+  Status status_;
+};
+
+// Writes a seekable OpenVDB file (with its table of grids, for delayed
+// loading: what io::File writes) to a stream of ours.
+class StreamArchive : public openvdb::io::Archive {
+ public:
+  void writeSeekable(std::ostream& os, const openvdb::GridCPtrVec& grids,
+                     const openvdb::MetaMap& meta) const {
+    Archive::write(os, grids, /*seekable=*/true, meta);
+  }
+};
 
 // Why OpenVDB's writes to `fd` stopped, which it does not say: one more byte
 // written at the end fails the same way (a full disk, a file-size limit, an
@@ -332,18 +413,24 @@ Status writeVdb(const std::string& path, const Dag& dag, const VdbExportOptions&
     return cancelled(path + ": the OpenVDB export was cancelled");
 
   return detail::replaceFileAtomically(path, [&](int fd, const std::string& temp) -> Status {
+    FdWriteBuffer buffer(fd, path);
     try {
       openvdb::MetaMap fileMeta;
       fileMeta.insertMeta("creator",
                           openvdb::StringMetadata(std::string("liblsvdag ") + libraryVersion()));
       openvdb::GridCPtrVec grids{*grid};
-      // io::File writes a seekable file (with its table of grids, for delayed loading).
-      openvdb::io::File(temp).write(grids, fileMeta);
+      std::ostream os(&buffer);
+      StreamArchive().writeSeekable(os, grids, fileMeta);
+    } catch (const std::bad_alloc&) {
+      const Status oom = outOfMemory("writing the OpenVDB file");
+      return Status(oom.code(), path + ": " + oom.message());
     } catch (const std::exception& e) {
+      if (Status s = buffer.finish(); !s.isOk()) return s;
       return ioError(path + ": writing the OpenVDB file failed: " + detail::shortWhat(e));
     }
-    // OpenVDB does not check its writes: a full disk shows as a truncated file
-    // or unpatched offsets, which the structural check finds.
+    LSVDAG_RETURN_IF_ERROR(buffer.finish());
+    // Every write succeeded; the structural check still guards against an
+    // OpenVDB that wrote less than it meant to.
     if (Status s = detail::checkVdbFile(temp); s.code() == StatusCode::kIoError) {
       return ioError(path + ": cannot check the written file: " + s.message());
     } else if (!s.isOk()) {
