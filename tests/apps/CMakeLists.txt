@@ -58,7 +58,9 @@ target_compile_definitions(lsvdag_interrupt_cli_tests PRIVATE
 add_dependencies(lsvdag_interrupt_cli_tests lsvdag-convert)
 gtest_discover_tests(lsvdag_interrupt_cli_tests TEST_PREFIX "apps." DISCOVERY_TIMEOUT 60)
 
-lsvdag_app_test(lsvdag_faults_cli_tests faults_test.cpp APPS lsvdag-convert)
+lsvdag_app_test(lsvdag_faults_cli_tests faults_test.cpp APPS lsvdag-convert
+                DEFINES LSVDAG_IO_FAULTS="$<TARGET_FILE:lsvdag_io_faults>")
+add_dependencies(lsvdag_faults_cli_tests lsvdag_io_faults)
 
 # The tools on hostile inputs (tests/data/hostile).
 lsvdag_app_test(lsvdag_hostile_cli_tests hostile_test.cpp APPS lsvdag-convert lsvdag-render

@@ -1,11 +1,15 @@
 // lsvdag-convert under faults: a file-size limit (`ulimit -f`, the same
 // EFBIG a full disk gives as ENOSPC) at several points of every output format
-// and of the spill files: a clear error, exit 1, no output and nothing left
-// behind.
+// and of the spill files, and reads and writes failing at chosen calls through
+// an injected I/O layer (support/io_faults.cpp): a clear error, exit 1, no
+// output and nothing left behind.
 #include <gtest/gtest.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
+#include <cerrno>
+#include <cstring>
 #include <string>
 #include <vector>
 
@@ -18,6 +22,15 @@ namespace {
 
 const std::string kConvert = LSVDAG_CONVERT_EXE;
 const std::string kSample = LSVDAG_SAMPLE_MESH;
+const std::string kIoFaults = LSVDAG_IO_FAULTS;
+
+// A run under the sanitizers is about ten times slower: the injected faults
+// are tried at fewer points there.
+#if defined(__SANITIZE_ADDRESS__)
+constexpr bool kSanitized = true;
+#else
+constexpr bool kSanitized = false;
+#endif
 
 bool has(const std::string& s, const std::string& part) {
   return s.find(part) != std::string::npos;
@@ -215,6 +228,163 @@ TEST(ConvertFaults, ALaterRunRemovesWhatAKilledRunLeft) {
   for (const std::string& n : kept) EXPECT_TRUE(fileExists(dir.file(n))) << n;
   EXPECT_FALSE(fileExists(dir.file(staleSpill)));
   EXPECT_TRUE(fileExists(dir.file(liveSpill)));
+}
+
+// The injected I/O layer: `files` is "spill" or "output", `op` "read" or
+// "write"; `at` > 0 fails that watched call with `error`, `shorten` makes
+// every watched call partial. The count of watched calls goes to `countFile`.
+RunLimits injected(const std::string& files, const std::string& op, uint64_t at,
+                   const std::string& error = "EIO", bool shorten = false,
+                   const std::string& countFile = "") {
+  RunLimits limits;
+  limits.environment = {"LD_PRELOAD=" + kIoFaults, "LSVDAG_FAULT_FILES=" + files,
+                        "LSVDAG_FAULT_OP=" + op, "LSVDAG_FAULT_AT=" + std::to_string(at),
+                        "LSVDAG_FAULT_ERRNO=" + error,
+                        std::string("LSVDAG_FAULT_SHORT=") + (shorten ? "1" : "0"),
+                        // An instrumented tool: the layer is loaded before the runtime.
+                        "ASAN_OPTIONS=verify_asan_link_order=0"};
+  if (!countFile.empty()) limits.environment.push_back("LSVDAG_FAULT_COUNT=" + countFile);
+  return limits;
+}
+
+// How many watched calls a run makes (with none failing); the run succeeds.
+uint64_t watchedCalls(const std::vector<std::string>& args, const std::string& files,
+                      const std::string& op) {
+  TempDir counts;
+  const std::string countFile = counts.file("count");
+  const AppRun r = runApp(kConvert, args, injected(files, op, 0, "EIO", false, countFile));
+  EXPECT_EQ(r.exitCode, 0) << r.err;
+  return std::stoull("0" + readBytes(countFile));
+}
+
+// Call numbers from 1 to n: all of them when there are few, else the first
+// ones, the last ones and `spread` evenly between (with 0: the first, the
+// middle one and the last).
+std::vector<uint64_t> failurePoints(uint64_t n, uint64_t spread) {
+  std::vector<uint64_t> k;
+  if (n <= spread + 4) {
+    for (uint64_t i = 1; i <= n; ++i) k.push_back(i);
+    return k;
+  }
+  if (spread == 0) return {1, n / 2, n};
+  k = {1, 2, n - 1, n};
+  for (uint64_t i = 1; i <= spread; ++i) k.push_back(1 + (n - 1) * i / (spread + 1));
+  std::sort(k.begin(), k.end());
+  k.erase(std::unique(k.begin(), k.end()), k.end());
+  return k;
+}
+
+const char* errorText(const std::string& error) {
+  return std::strerror(error == "ENOSPC" ? ENOSPC : EIO);
+}
+
+// A spill file whose read or write fails at any point of the build, of the
+// external sorts and of the lossy pass: exit 1 with the spill file, the call
+// and the reason named, no output, and no spill file left.
+TEST(ConvertFaults, SpillReadsAndWritesFailingAtAnyCallLeaveNothing) {
+  TempDir dir;
+  const std::string spill = dir.file("spill");
+  ASSERT_EQ(runApp("/bin/mkdir", {spill}).exitCode, 0);
+  const std::string out = dir.file("out.lsvdag");
+  int runs = 0;
+  for (const char* lossy : {"", "--lossy"}) {
+    std::vector<std::string> args = {kSample,    out,   "--levels",       "11",
+                                     "-q",       "-f",  "--memory-limit", "8M",
+                                     "--tmpdir", spill, "--chunk-levels", "6"};
+    if (*lossy) args.push_back(lossy);
+    for (const std::string op : {"read", "write"}) {
+      if (kSanitized && *lossy && op == "write") continue;
+      const uint64_t n = watchedCalls(args, "spill", op);
+      ASSERT_GT(n, 100u) << "the run must spill: " << op;
+      ASSERT_EQ(::unlink(out.c_str()), 0);
+      for (const uint64_t k : failurePoints(n, kSanitized ? 0 : 8)) {
+        const std::string error = k % 2 ? "EIO" : "ENOSPC";
+        SCOPED_TRACE(std::string(lossy) + " spill " + op + " " + std::to_string(k) + " of " +
+                     std::to_string(n) + ": " + error);
+        const AppRun r = runApp(kConvert, args, injected("spill", op, k, error));
+        ++runs;
+        EXPECT_EQ(r.exitCode, 1) << r.err;
+        EXPECT_TRUE(has(r.err, "spill file " + spill + "/lsvdag-spill-")) << r.err;
+        EXPECT_TRUE(has(r.err, op + " failed: " + errorText(error))) << r.err;
+        EXPECT_TRUE(listDir(spill).empty()) << "left: " << listDir(spill).size();
+        EXPECT_FALSE(fileExists(out));
+        EXPECT_EQ(listDir(dir.path()), std::vector<std::string>{"spill"});
+      }
+    }
+  }
+  EXPECT_GE(runs, kSanitized ? 9 : 40);
+}
+
+// A write of the output failing at each call (all of them for the small
+// outputs, a spread for the big ones), in every output format: exit 1 with
+// the output and the reason named, and no file left.
+TEST(ConvertFaults, OutputWritesFailingAtAnyCallOfEveryFormatLeaveNothing) {
+  for (const Output& o : outputs()) {
+    TempDir dir;
+    const std::string out = dir.file(o.name);
+    const uint64_t n = watchedCalls(convertArgs(out, o), "output", "write");
+    ASSERT_GE(n, 1u) << o.name;
+    ASSERT_EQ(::unlink(out.c_str()), 0);
+    for (const uint64_t k : failurePoints(n, kSanitized ? 0 : 6)) {
+      const std::string error = k % 2 ? "ENOSPC" : "EIO";
+      SCOPED_TRACE(o.name + ": write " + std::to_string(k) + " of " + std::to_string(n) + ": " +
+                   error);
+      const AppRun r = runApp(kConvert, convertArgs(out, o), injected("output", "write", k, error));
+      EXPECT_EQ(r.exitCode, 1) << r.err;
+      EXPECT_TRUE(has(r.err, o.name)) << r.err;
+      EXPECT_TRUE(has(r.err, errorText(error))) << r.err;
+      EXPECT_TRUE(listDir(dir.path()).empty()) << "left: " << listDir(dir.path()).size();
+    }
+  }
+}
+
+// Reads and writes that move fewer bytes than asked (as after a signal, or
+// on some file systems) change nothing: the same bytes as an undisturbed run.
+TEST(ConvertFaults, PartialReadsAndWritesGiveTheSameFile) {
+  TempDir dir;
+  const std::string spill = dir.file("spill");
+  ASSERT_EQ(runApp("/bin/mkdir", {spill}).exitCode, 0);
+  const std::vector<std::string> spilling = {"--memory-limit", "8M", "--tmpdir", spill,
+                                             "--chunk-levels", "6"};
+  struct Case {
+    Output output;
+    std::string files, op;
+  };
+  std::vector<Case> cases = {{{"spilled.lsvdag", spilling, "11"}, "spill", "read"},
+                             {{"spilled.lsvdag", spilling, "11"}, "spill", "write"}};
+  std::vector<std::string> lossySpilling = spilling;
+  lossySpilling.push_back("--lossy");
+  cases.push_back({{"lossy.lsvdag", lossySpilling, "11"}, "spill", "read"});
+  for (const Output& o : outputs()) {
+    const bool few = o.name == "raw.lsvdag" || o.name == "scene.vdb";
+    if (!kSanitized || few) cases.push_back({o, "output", "write"});
+  }
+  // A .vdb file holds a random UUID at bytes 21 to 56: it is left out.
+  const auto content = [](const std::string& path) {
+    std::string bytes = readBytes(path);
+    if (path.size() > 4 && path.compare(path.size() - 4, 4, ".vdb") == 0 && bytes.size() > 57) {
+      bytes.replace(21, 36, 36, '\0');
+    }
+    return bytes;
+  };
+  for (size_t i = 0; i < cases.size(); ++i) {
+    const Case& c = cases[i];
+    SCOPED_TRACE(c.output.name + ": partial " + c.files + " " + c.op + "s");
+    const std::string plain = dir.file(std::to_string(i) + "-plain-" + c.output.name);
+    const std::string partial = dir.file(std::to_string(i) + "-partial-" + c.output.name);
+    const std::string plainCount = dir.file("plain-count"), partialCount = dir.file("count");
+    AppRun r = runApp(kConvert, convertArgs(plain, c.output),
+                      injected(c.files, c.op, 0, "EIO", false, plainCount));
+    ASSERT_EQ(r.exitCode, 0) << r.err;
+    r = runApp(kConvert, convertArgs(partial, c.output),
+               injected(c.files, c.op, 0, "EIO", true, partialCount));
+    ASSERT_EQ(r.exitCode, 0) << r.err;
+    // The calls were cut short: more of them moved the same bytes.
+    EXPECT_GT(std::stoull(readBytes(partialCount)), std::stoull(readBytes(plainCount)));
+    EXPECT_FALSE(readBytes(plain).empty());
+    EXPECT_TRUE(content(plain) == content(partial));
+    EXPECT_TRUE(listDir(spill).empty());
+  }
 }
 
 }  // namespace

@@ -8,3 +8,10 @@ target_link_libraries(lsvdag_test_support PUBLIC lsvdag::lsvdag GTest::gmock GTe
 # The brute-force reference visits every voxel for every triangle; keep it
 # fast in Debug and sanitizer builds too.
 set_source_files_properties(reference_voxelizer.cpp PROPERTIES COMPILE_OPTIONS -O2)
+
+# The injected I/O layer of the fault tests, loaded into a tool with
+# LD_PRELOAD (io_faults.cpp says how it is driven). Not instrumented: it runs
+# before the sanitizer runtime of an instrumented tool is set up.
+add_library(lsvdag_io_faults MODULE io_faults.cpp)
+target_compile_options(lsvdag_io_faults PRIVATE -fno-sanitize=all)
+target_link_libraries(lsvdag_io_faults PRIVATE ${CMAKE_DL_LIBS} $<BUILD_INTERFACE:lsvdag_warnings>)
