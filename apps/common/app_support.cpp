@@ -11,6 +11,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <filesystem>
 #include <iostream>
 
 #include "CLI/CLI.hpp"
@@ -106,6 +107,20 @@ int refuseStandardStreams(const std::string& program, const std::vector<std::str
                    "'-' (standard input or output) is not supported: scene files are mapped "
                    "and seeked, and outputs are written beside their path and renamed into "
                    "place; give a file path (a pipe can go through a temporary file)");
+    }
+  }
+  return -1;
+}
+
+int refuseExistingOutputs(const std::string& program,
+                          const std::vector<std::pair<std::string, std::string>>& outputs,
+                          bool force) {
+  if (force) return -1;
+  for (const auto& [path, what] : outputs) {
+    std::error_code ec;
+    if (!path.empty() && std::filesystem::exists(std::filesystem::symlink_status(path, ec))) {
+      return usage(program,
+                   what + " '" + path + "' exists; it is kept. Give --force (-f) to overwrite it");
     }
   }
   return -1;

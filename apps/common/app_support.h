@@ -9,6 +9,7 @@
 #include <mutex>
 #include <string>
 #include <thread>
+#include <utility>
 #include <vector>
 
 #include "lsvdag/progress.h"
@@ -75,6 +76,14 @@ int runGuarded(const std::string& program, const std::function<int()>& body);
 /// .lsvdag file is mapped and seeked, an output is written beside its path
 /// and renamed into place); -1 otherwise.
 int refuseStandardStreams(const std::string& program, const std::vector<std::string>& paths);
+
+/// A usage error (kExitUsage) when one of `outputs` ({path, what}: "output",
+/// "--stats-json"; empty paths are skipped) exists, as a file, a folder or a
+/// link, and `force` is false: an existing file is kept, as gzip and zstd
+/// do, and the message says how to overwrite it; -1 otherwise.
+int refuseExistingOutputs(const std::string& program,
+                          const std::vector<std::pair<std::string, std::string>>& outputs,
+                          bool force);
 
 /// Prints "program: message" on stderr and returns kExitFailure (or
 /// "program: interrupted" and kExitInterrupted after a signal).

@@ -69,15 +69,10 @@ int check(const CLI::App& app, Options& o) {
   if (!o.statsPath.empty() && (o.statsPath == o.output || sameFile(o.output, o.statsPath)))
     return usage("--stats-json '" + o.statsPath + "' is the output file");
   // An existing output is kept unless --force, as gzip and zstd do.
-  if (!o.force) {
-    for (const auto& [path, what] :
-         {std::pair<std::string, std::string>{o.output, "output"}, {o.statsPath, "--stats-json"}}) {
-      std::error_code ec;
-      if (!path.empty() && std::filesystem::exists(std::filesystem::symlink_status(path, ec)))
-        return usage(what + " '" + path +
-                     "' exists; it is kept. Give --force (-f) to overwrite it");
-    }
-  }
+  if (const int rc = app::refuseExistingOutputs(
+          kProgram, {{o.output, "output"}, {o.statsPath, "--stats-json"}}, o.force);
+      rc >= 0)
+    return rc;
   if (o.outFormat != SceneFormat::kVdb && app.count("--vdb-type"))
     return usage("--vdb-type applies to .vdb output only");
   if (o.outFormat != SceneFormat::kLsvdag && o.zstd)

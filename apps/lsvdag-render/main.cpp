@@ -180,7 +180,7 @@ struct Options {
   double orthoWidth = 0;  // 0: the default framing's
   int samples = 1;
   int refcountHeight = -1;  // -1: max(2, lod + 1)
-  bool stats = false, quiet = false;
+  bool stats = false, quiet = false, force = false;
   app::InputOptions in;  // how a mesh or .vdb input is built
 };
 
@@ -296,6 +296,10 @@ static int mainBody(int argc, char** argv) {
   app.add_option("file", o.input, "The scene: .lsvdag, or a mesh, .vdb, .svdag, .esvdag or .ssvdag")
       ->required();
   app.add_option("-o,--output", o.output, "Output .png (written via a temporary file)")->required();
+  app.add_flag("-f,--force", o.force,
+               "Overwrite an existing output. Without it an existing file is kept and nothing "
+               "is done (exit 2). The new picture replaces the old atomically and keeps its "
+               "permissions; a symbolic link is followed");
   app.add_option("--width", o.width, "Image width in pixels (default 800)")
       ->check(CLI::Range(1, kMaxImageSide));
   app.add_option("--height", o.height, "Image height in pixels (default 600)")
@@ -337,6 +341,8 @@ static int mainBody(int argc, char** argv) {
   app::installInterruptHandlers();  // Ctrl-C stops at the next batch of rays
 
   if (!endsWithPng(o.output)) return usage(program, "output '" + o.output + "' must end in .png");
+  if (int rc = app::refuseExistingOutputs(program, {{o.output, "output"}}, o.force); rc >= 0)
+    return rc;
   if (!(o.fov > 0.0 && o.fov < 180.0))
     return usage(program, "--fov " + detail::formatNumber(o.fov) + " is outside (0, 180) degrees");
   if (!allFinite(o.eye) || !allFinite(o.target))

@@ -72,11 +72,12 @@ TEST(EncodingCli, EveryEncodingConvertsValidatesRendersAndComesBackIdentical) {
       EXPECT_EQ(r.exitCode, 0) << r.err;
       EXPECT_TRUE(has(r.out, "differing    0")) << r.out;
       const std::string pngA = dir.file("a.png"), pngB = dir.file("b.png");
-      ASSERT_EQ(
-          runApp(kRender, {"-q", "--width", "48", "--height", "32", "-o", pngA, svdag}).exitCode,
-          0);
-      ASSERT_EQ(
-          runApp(kRender, {"-q", "--width", "48", "--height", "32", "-o", pngB, out}).exitCode, 0);
+      ASSERT_EQ(runApp(kRender, {"-q", "-f", "--width", "48", "--height", "32", "-o", pngA, svdag})
+                    .exitCode,
+                0);
+      ASSERT_EQ(runApp(kRender, {"-q", "-f", "--width", "48", "--height", "32", "-o", pngB, out})
+                    .exitCode,
+                0);
       EXPECT_EQ(readBytes(pngA), readBytes(pngB));
       // Back to svdag: the same bytes as converting the svdag file itself.
       const std::string back = dir.file("back.lsvdag"), direct = dir.file("direct.lsvdag");

@@ -117,11 +117,17 @@ TEST_F(ExitCodes, StandardStreamsAreRefusedAsUsage) {
 
 TEST_F(ExitCodes, RefusingToLoseDataIsTwo) {
   const std::string kept = dir_.write("kept.lsvdag", "keep me");
+  const std::string keptPng = dir_.write("kept.png", "keep me too");
   check({
       {"output is the input", kConvert, {scene_, scene_}, 2, "is the input file"},
       {"output exists", kConvert, {scene_, kept}, 2, "Give --force (-f) to overwrite it"},
+      {"output exists", kRender, {scene_, "-o", keptPng}, 2, "Give --force (-f) to overwrite it"},
   });
   EXPECT_EQ(readBytes(kept), "keep me");
+  EXPECT_EQ(readBytes(keptPng), "keep me too");
+  // With --force the picture is replaced.
+  check({{"output replaced", kRender, {scene_, "-o", keptPng, "-f", "-q"}, 0, ""}});
+  EXPECT_EQ(readBytes(keptPng).substr(1, 3), "PNG");
 }
 
 TEST_F(ExitCodes, AnInputThatCannotBeReadIsOne) {

@@ -127,14 +127,14 @@ TEST(Hostile, RenderingADamagedNodeSectionStopsWithAnError) {
   const std::string kRender = LSVDAG_RENDER_EXE;
   const std::string png = dir.file("o.png");
   const auto start = std::chrono::steady_clock::now();
-  AppRun r = runApp(kRender, {kHostile + "/hollow-L20-zero-leaf.lsvdag", "-o", png, "--width",
+  AppRun r = runApp(kRender, {kHostile + "/hollow-L20-zero-leaf.lsvdag", "-o", png, "-f", "--width",
                               "800", "--height", "600", "-q"});
   EXPECT_EQ(r.exitCode, 1) << r.err;
   EXPECT_TRUE(has(r.err, "hollow-L20-zero-leaf.lsvdag: the node data is damaged")) << r.err;
   EXPECT_LT(secondsSince(start), 20.0);
   EXPECT_TRUE(listDir(dir.path()).empty());
   // The valid lattice renders.
-  r = runApp(kRender, {kHostile + "/lattice-L20-valid.lsvdag", "-o", png, "--width", "160",
+  r = runApp(kRender, {kHostile + "/lattice-L20-valid.lsvdag", "-o", png, "-f", "--width", "160",
                        "--height", "120", "-q"});
   EXPECT_EQ(r.exitCode, 0) << r.err;
 }

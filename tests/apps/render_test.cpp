@@ -186,7 +186,7 @@ Meets pixelMeets(const Camera& cam, int x, int y, const Voxel& lo, const Voxel& 
 
 AppRun render(const std::string& scene, const std::string& out, const Camera& cam,
               std::vector<std::string> extra = {}) {
-  std::vector<std::string> args = {scene, "-o", out, "-q"};
+  std::vector<std::string> args = {scene, "-o", out, "-q", "-f"};
   const std::vector<std::string> c = cam.args();
   args.insert(args.end(), c.begin(), c.end());
   args.insert(args.end(), extra.begin(), extra.end());
@@ -498,7 +498,7 @@ TEST(RenderCli, CompareMarksExactlyThePixelsWhoseFirstHitChanged) {
   ASSERT_EQ(r.exitCode, 0) << r.err;
   EXPECT_TRUE(has(r.out, "rays 6144 ")) << r.out;
   r = runApp(kRender,
-             {a, "-o", cmp, "--compare", b, "--eye", text(kFront.eye[0]), text(kFront.eye[1]),
+             {a, "-o", cmp, "-f", "--compare", b, "--eye", text(kFront.eye[0]), text(kFront.eye[1]),
               text(kFront.eye[2]), "--target", text(kFront.target[0]), text(kFront.target[1]),
               text(kFront.target[2]), "--width", "64", "--height", "48"});
   ASSERT_EQ(r.exitCode, 0) << r.err;
@@ -561,7 +561,8 @@ TEST(RenderCli, DefaultCameraFramesTheSceneAndStatsPrintRays) {
   TempDir dir;
   const std::string scene = writeScene(dir, "block.lsvdag", box(kBlockLo, kBlockHi));
   const std::string out = dir.file("default.png");
-  AppRun r = runApp(kRender, {scene, "-o", out, "--width", "80", "--height", "60", "--stats"});
+  AppRun r =
+      runApp(kRender, {scene, "-o", out, "-f", "--width", "80", "--height", "60", "--stats"});
   ASSERT_EQ(r.exitCode, 0) << r.err;
   EXPECT_TRUE(has(r.out, out + ": 80x60, lod 0, --eye ")) << r.out;
   EXPECT_TRUE(has(r.out, " --up y --fov 40\n")) << r.out;
@@ -572,7 +573,7 @@ TEST(RenderCli, DefaultCameraFramesTheSceneAndStatsPrintRays) {
   EXPECT_NE(img.at(40, 30), kBackground);
   expectFramed(img, "block");
   // Quiet with --stats prints only the stats line.
-  r = runApp(kRender, {scene, "-o", out, "-q", "--stats", "--width", "8", "--height", "8"});
+  r = runApp(kRender, {scene, "-o", out, "-f", "-q", "--stats", "--width", "8", "--height", "8"});
   ASSERT_EQ(r.exitCode, 0) << r.err;
   EXPECT_EQ(r.out.rfind("rays 64 ", 0), 0u) << r.out;
   EXPECT_EQ(std::count(r.out.begin(), r.out.end(), '\n'), 1) << r.out;
@@ -656,13 +657,13 @@ TEST(RenderCli, FailureKeepsAnExistingOutputUntouched) {
   const std::string scene = writeScene(dir, "s.lsvdag", box(kBlockLo, kBlockHi));
   const std::string deeper = writeScene(dir, "deeper.lsvdag", {{1, 2, 3}}, 5);
   const std::string out = dir.write("keep.png", "previous contents");
-  EXPECT_EQ(runApp(kRender, {scene, "-o", out, "--compare", deeper}).exitCode, 1);
-  EXPECT_EQ(runApp(kRender, {scene, "-o", out, "--fov", "200"}).exitCode, 2);
+  EXPECT_EQ(runApp(kRender, {scene, "-o", out, "-f", "--compare", deeper}).exitCode, 1);
+  EXPECT_EQ(runApp(kRender, {scene, "-o", out, "-f", "--fov", "200"}).exitCode, 2);
   EXPECT_EQ(readBytes(out), "previous contents");
   // An existing directory at the output path: the rename fails, nothing is left.
   const std::string sub = dir.file("sub.png");
   ASSERT_EQ(::mkdir(sub.c_str(), 0700), 0);
-  AppRun r = runApp(kRender, {scene, "-o", sub});
+  AppRun r = runApp(kRender, {scene, "-o", sub, "-f"});
   EXPECT_EQ(r.exitCode, 1);
   EXPECT_TRUE(has(r.err, "sub.png")) << r.err;
   for (const std::string& n : listDir(dir.path()))
@@ -703,11 +704,11 @@ TEST(RenderCli, TheSummaryCameraRepeatsTheSameImage) {
       {}, {"--ortho"}, {"--up", "z"}, {"--up", "x", "--ortho", "--samples", "2"}};
   for (const std::vector<std::string>& extra : options) {
     const std::string first = dir.file("first.png"), again = dir.file("again.png");
-    std::vector<std::string> args = {scene, "-o", first, "--width", "72", "--height", "40"};
+    std::vector<std::string> args = {scene, "-o", first, "-f", "--width", "72", "--height", "40"};
     args.insert(args.end(), extra.begin(), extra.end());
     AppRun r = runApp(kRender, args);
     ASSERT_EQ(r.exitCode, 0) << r.err;
-    std::vector<std::string> repeat = {scene, "-o", again, "--width", "72", "--height", "40"};
+    std::vector<std::string> repeat = {scene, "-o", again, "-f", "--width", "72", "--height", "40"};
     const std::vector<std::string> camera = summaryCamera(r.out);
     ASSERT_GE(camera.size(), 9u) << r.out;
     repeat.insert(repeat.end(), camera.begin(), camera.end());
@@ -722,8 +723,9 @@ TEST(RenderCli, UpAxisZOrXOfATurnedSceneGivesTheImageOfUpY) {
   const std::vector<Voxel> land = landscape();
   const std::string upright = writeScene(dir, "y.lsvdag", land);
   const std::string yImage = dir.file("y.png");
-  ASSERT_EQ(runApp(kRender, {upright, "-o", yImage, "--width", "96", "--height", "64"}).exitCode,
-            0);
+  ASSERT_EQ(
+      runApp(kRender, {upright, "-o", yImage, "-f", "--width", "96", "--height", "64"}).exitCode,
+      0);
   const Image reference = readPng(yImage);
   for (const char* up : {"z", "x"}) {
     SCOPED_TRACE(std::string("--up ") + up);
@@ -738,9 +740,10 @@ TEST(RenderCli, UpAxisZOrXOfATurnedSceneGivesTheImageOfUpY) {
       Image want = reference;
       if (ortho) {
         const std::string o = dir.file("yo.png");
-        ASSERT_EQ(runApp(kRender, {upright, "-o", o, "--width", "96", "--height", "64", "--ortho"})
-                      .exitCode,
-                  0);
+        ASSERT_EQ(
+            runApp(kRender, {upright, "-o", o, "-f", "--width", "96", "--height", "64", "--ortho"})
+                .exitCode,
+            0);
         want = readPng(o);
       }
       // The same picture, pixel for pixel.
@@ -749,7 +752,8 @@ TEST(RenderCli, UpAxisZOrXOfATurnedSceneGivesTheImageOfUpY) {
     }
     // Without --up the turned scene is seen from elsewhere: a different picture.
     const std::string plain = dir.file(std::string(up) + "-plain.png");
-    ASSERT_EQ(runApp(kRender, {scene, "-o", plain, "--width", "96", "--height", "64"}).exitCode, 0);
+    ASSERT_EQ(
+        runApp(kRender, {scene, "-o", plain, "-f", "--width", "96", "--height", "64"}).exitCode, 0);
     EXPECT_GT(differingPixels(readPng(plain), reference), 96 * 64 / 10);
   }
 }
@@ -763,9 +767,11 @@ TEST(RenderCli, OrthoShowsAFrontFaceAsAnExactRectangleAtAnyDistance) {
   std::string first;
   for (const char* z : {"34", "40", "90"}) {
     const std::string out = dir.file(std::string("o") + z + ".png");
-    AppRun r =
-        runApp(kRender, {scene, "-o", out, "-q", "--width", "64", "--height", "48", "--eye", "12",
-                         "22", z, "--target", "12", "22", "32", "--ortho", "--ortho-width", "4"});
+    AppRun r = runApp(
+        kRender,
+        {scene,           "-o", out,  "-f", "-q",       "--width", "64", "--height", "48",
+         "--eye",         "12", "22", z,    "--target", "12",      "22", "32",       "--ortho",
+         "--ortho-width", "4"});
     ASSERT_EQ(r.exitCode, 0) << r.err;
     const Image img = readPng(out);
     ASSERT_EQ(img.width, 64);
@@ -784,8 +790,8 @@ TEST(RenderCli, OrthoShowsAFrontFaceAsAnExactRectangleAtAnyDistance) {
   int previous = 64 * 48;
   for (const char* z : {"36", "40", "90"}) {
     const std::string out = dir.file(std::string("p") + z + ".png");
-    ASSERT_EQ(runApp(kRender, {scene, "-o", out, "-q", "--width", "64", "--height", "48", "--eye",
-                               "12", "22", z, "--target", "12", "22", "32"})
+    ASSERT_EQ(runApp(kRender, {scene, "-o", out, "-f", "-q", "--width", "64", "--height", "48",
+                               "--eye", "12", "22", z, "--target", "12", "22", "32"})
                   .exitCode,
               0);
     const int shaded = shadedBounds(readPng(out)).count;
@@ -896,9 +902,22 @@ TEST(RenderCli, ColorHeightRampsAlongTheUpAxis) {
     const std::string scene =
         writeScene(dir, std::string(1, v.up) + ".lsvdag", v.up == 'y' ? land : turned(land, v.up));
     const std::string out = dir.file("h.png");
-    std::vector<std::string> args = {scene, "-o",       out,      "-q",      "--width",
-                                     "80",  "--height", "80",     "--ortho", "--ortho-width",
-                                     "5",   "--color",  "height", "--up",    std::string(1, v.up)};
+    std::vector<std::string> args = {scene,
+                                     "-o",
+                                     out,
+                                     "-q",
+                                     "-f",
+                                     "--width",
+                                     "80",
+                                     "--height",
+                                     "80",
+                                     "--ortho",
+                                     "--ortho-width",
+                                     "5",
+                                     "--color",
+                                     "height",
+                                     "--up",
+                                     std::string(1, v.up)};
     args.insert(args.end(), v.camera.begin(), v.camera.end());
     AppRun r = runApp(kRender, args);
     ASSERT_EQ(r.exitCode, 0) << r.err;
@@ -936,7 +955,7 @@ TEST(RenderCli, ColorRefcountTellsASharedSubtreeFromAnUnsharedOne) {
       "12",      "22", "32",       "--ortho", "--ortho-width", "5"};
   const std::string out = dir.file("r.png");
   std::vector<std::string> args = {scene, "-o", out, "--color", "refcount", "--refcount-height",
-                                   "3"};
+                                   "3",   "-f"};
   args.insert(args.end(), camera.begin(), camera.end());
   AppRun r = runApp(kRender, args);
   ASSERT_EQ(r.exitCode, 0) << r.err;
@@ -960,6 +979,7 @@ TEST(RenderCli, ColorRefcountTellsASharedSubtreeFromAnUnsharedOne) {
   EXPECT_TRUE(near(root.at(19, 36), to8(rampAt(1), lit)));
   // The default height is max(2, lod + 1).
   args.resize(5);
+  args.push_back("-f");
   args.insert(args.end(), camera.begin(), camera.end());
   r = runApp(kRender, args);
   ASSERT_EQ(r.exitCode, 0) << r.err;

@@ -163,7 +163,7 @@ TEST_F(SceneInputs, RenderDrawsTheSamePixels) {
   auto render = [&](std::vector<std::string> args, const std::string& png) {
     for (const std::string& a :
          {std::string("-o"), dir_.file(png), std::string("--width"), std::string("48"),
-          std::string("--height"), std::string("32"), std::string("-q")})
+          std::string("--height"), std::string("32"), std::string("-q"), std::string("-f")})
       args.push_back(a);
     const AppRun r = runApp(kRender, args);
     EXPECT_EQ(r.exitCode, 0) << r.err;

@@ -74,7 +74,7 @@ class Tools:
         return json.loads(out)
 
     def rays_per_second(self, path, width=800):
-        out, _, _ = run([self.render, "-q", "--stats", "--width", str(width), "--height",
+        out, _, _ = run([self.render, "-q", "-f", "--stats", "--width", str(width), "--height",
                          str(width), "-o", path + ".png", path])
         m = re.search(r"rays/s (\d+)", out)
         return int(m.group(1)) if m else 0

@@ -9,7 +9,7 @@ between runs):
   (c) renders both with the same camera: the default camera of the lossless
       file (taken from its summary line), passed explicitly to every run.
 Each repetition renders A, then B (so both see the same machine state), with
-`lsvdag-render FILE -o X.png --stats -q`; the table reports the best rays/s of
+`lsvdag-render FILE -o X.png -f --stats -q`; the table reports the best rays/s of
 the repetitions (ray casting only: the --stats figure excludes reading the
 file and writing the PNG) and the ratio lossy/lossless.
 
@@ -61,7 +61,7 @@ def make_inputs(convert, mesh, level, threads, folder):
 
 def render(exe, scene, out, common):
     """One render; returns (rays, seconds, rays/s) from --stats."""
-    m = STATS.search(run([exe, scene, "-o", out, "--stats", "-q"] + common))
+    m = STATS.search(run([exe, scene, "-o", out, "-f", "--stats", "-q"] + common))
     if not m:
         sys.exit(f"error: no stats line from {exe}")
     return int(m.group(1)), float(m.group(2)), float(m.group(3))
@@ -102,7 +102,7 @@ def main():
         for model in a.models:
             lossless, lossy = make_inputs(convert, os.path.join(data, model), a.level, a.threads, folder)
             size = ["--width", a.width, "--height", a.height, "-j", a.threads]
-            m = CAMERA.search(run([render_exe, lossless, "-o", out] + size))
+            m = CAMERA.search(run([render_exe, lossless, "-o", out, "-f"] + size))
             if not m:
                 sys.exit(f"error: no camera in the summary of {render_exe}")
             common = size + ["--eye"] + m.group(1).split() + ["--target"] + m.group(2).split() + \
