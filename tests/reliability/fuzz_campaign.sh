@@ -11,6 +11,9 @@
 # rebuilt while a campaign runs. Each target's log stays in
 # build/fuzz/campaign/NAME.log; a campaign may be run in parts, and
 # `fuzz_campaign.sh --table` prints the table of every target run so far.
+# `fuzz_campaign.sh --resume SECONDS JOBS TARGET...` goes on with targets whose
+# run was stopped (the machine went down): their corpus, log and CPU seconds
+# so far are kept, and they run until SECONDS of CPU time in all.
 set -uo pipefail
 cd "$(dirname "$0")/../.."
 root=$(pwd)
@@ -43,6 +46,11 @@ if [ "${1:-}" = "--table" ]; then
   table
   exit 0
 fi
+resume=0
+if [ "${1:-}" = "--resume" ]; then
+  resume=1
+  shift
+fi
 seconds=${1:?usage: fuzz_campaign.sh SECONDS [JOBS [TARGET...]] | --table}
 jobs=${2:-1}
 shift $(($# >= 2 ? 2 : 1))
@@ -59,27 +67,33 @@ else
 fi
 for name in "${targets[@]}"; do
   exe=build/fuzz/tests/fuzz/lsvdag_fuzz_$name
+  if [ "$resume" = 1 ] && [ -x "$out/bin/lsvdag_fuzz_$name" ]; then continue; fi  # the same binary
   [ -x "$exe" ] || { echo "no fuzz target $name (looked for $exe)"; exit 2; }
   cp "$exe" "$out/bin/"
 done
 
 run_one() {
-  local name=$1 corpus start
+  local name=$1 corpus
   corpus="$out/corpus/$name"
-  rm -rf "$corpus" "$out/$name.rc" && mkdir -p "$corpus"
-  if [ -d "tests/fuzz/corpus/$name" ]; then cp -r "tests/fuzz/corpus/$name/." "$corpus/"; fi
-  if [ -f "tests/fuzz/corpus/$name.dirs" ]; then
-    while read -r dir; do
-      [ -n "$dir" ] && [ "${dir#\#}" = "$dir" ] && cp -r "$root/$dir/." "$corpus/"
-    done <"tests/fuzz/corpus/$name.dirs"
+  local cpu=0 rc=0 left round=0
+  if [ "$resume" = 1 ] && [ -f "$out/$name.cpu" ] && [ ! -f "$out/$name.rc" ] && [ -d "$corpus" ]; then
+    cpu=$(cat "$out/$name.cpu")
+    round=$(grep -c '^=== round' "$out/$name.log")
+  else
+    rm -rf "$corpus" "$out/$name.rc" "$out/$name.cpu" && mkdir -p "$corpus"
+    if [ -d "tests/fuzz/corpus/$name" ]; then cp -r "tests/fuzz/corpus/$name/." "$corpus/"; fi
+    if [ -f "tests/fuzz/corpus/$name.dirs" ]; then
+      while read -r dir; do
+        [ -n "$dir" ] && [ "${dir#\#}" = "$dir" ] && cp -r "$root/$dir/." "$corpus/"
+      done <"tests/fuzz/corpus/$name.dirs"
+    fi
+    : >"$out/$name.log"
   fi
   echo "$seconds" >"$out/$name.seconds"
-  : >"$out/$name.log"
   # SECONDS of CPU time (user + system, from GNU time), not of wall-clock time:
   # the fuzzer runs in rounds of at most 10 minutes on the corpus it grew so
   # far until its CPU time reaches SECONDS, so other work on the machine (the
   # fuzzers run under nice) takes nothing from its budget.
-  local cpu=0 rc=0 left round=0
   while [ "$cpu" -lt "$seconds" ]; do
     left=$((seconds - cpu))
     [ "$left" -gt 600 ] && left=600
@@ -97,6 +111,6 @@ run_one() {
   echo "$rc" >"$out/$name.rc"
 }
 export -f run_one
-export root seconds out
+export root seconds out resume
 printf '%s\n' "${targets[@]}" | xargs -P "$jobs" -I{} bash -c 'run_one {}'
 table
