@@ -107,10 +107,27 @@ if(LSVDAG_BUILD_IO)
   set(_lsvdag_had_shared_libs_setting "${BUILD_SHARED_LIBS}")
   find_package(OpenVDB REQUIRED)
   set(BUILD_SHARED_LIBS "${_lsvdag_had_shared_libs_setting}")
+  # NanoVDB is header-only (Debian: libnanovdb-dev); the .nvdb export needs
+  # its headers, and so do the tests that read .nvdb files back.
+  find_path(NANOVDB_INCLUDE_DIR nanovdb/NanoVDB.h DOC "Folder holding nanovdb/NanoVDB.h")
+  if(NOT NANOVDB_INCLUDE_DIR)
+    message(FATAL_ERROR "NanoVDB's headers (nanovdb/NanoVDB.h) were not found: install "
+                        "libnanovdb-dev (.ci/install-deps) or set NANOVDB_INCLUDE_DIR")
+  endif()
+  add_library(lsvdag_nanovdb INTERFACE)
+  target_include_directories(lsvdag_nanovdb SYSTEM INTERFACE ${NANOVDB_INCLUDE_DIR})
+  # Its loops run on TBB (which OpenVDB brings) rather than on threads of its own.
+  target_compile_definitions(lsvdag_nanovdb INTERFACE NANOVDB_USE_TBB)
+  target_link_libraries(lsvdag_nanovdb INTERFACE OpenVDB::openvdb TBB::tbb)
   # lsvdag::io — adapters to third-party formats (meshes via Draco, OpenVDB).
   lsvdag_module(lsvdag_io_module FOLDER io
                 USES lsvdag_builder lsvdag_lossy lsvdag_format lsvdag_dag lsvdag_core)
-  target_link_libraries(lsvdag_io_module PRIVATE draco::draco OpenVDB::openvdb)
+  target_link_libraries(lsvdag_io_module PRIVATE draco::draco OpenVDB::openvdb
+                                               $<BUILD_INTERFACE:lsvdag_nanovdb>)
+  # Draco's scene headers (the glTF reader) include Eigen, which Draco's
+  # package does not carry.
+  find_package(Eigen3 REQUIRED NO_MODULE)
+  target_link_libraries(lsvdag_io_module PRIVATE $<BUILD_INTERFACE:Eigen3::Eigen>)
   # The adapters' parsers of untrusted bytes that need neither Draco nor
   # OpenVDB (the OBJ, PLY and STL scanners, the .vdb pre-parser, the leaf mask
   # conversion): part of lsvdag::io; they see only the core module, and the

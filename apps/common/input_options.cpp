@@ -100,7 +100,7 @@ bool builtInMemory(const std::string& path) {
   const io::SceneFormat f = io::sceneFormatOf(path);
   return f == io::SceneFormat::kMesh || f == io::SceneFormat::kVdb ||
          f == io::SceneFormat::kSvdag || f == io::SceneFormat::kEsvdag ||
-         f == io::SceneFormat::kSsvdag;
+         f == io::SceneFormat::kSsvdag || f == io::SceneFormat::kNvdb;
 }
 
 std::string checkInputOptions(const CLI::App& app, InputOptions& o,

@@ -39,8 +39,9 @@ struct InputOptions {
 void addInputOptions(CLI::App& app, InputOptions& o);
 
 /// Whether the tools build the input at `path` in memory: a mesh, a .vdb or
-/// a .svdag file. lsvdag-info, lsvdag-diff and lsvdag-render read any other
-/// file as .lsvdag.
+/// a .svdag file (and a .nvdb file, which readScene() refuses, saying that
+/// NanoVDB input is not read). lsvdag-info, lsvdag-diff and lsvdag-render
+/// read any other file as .lsvdag.
 bool builtInMemory(const std::string& path);
 
 /// Checks the input options against the formats of the inputs (each a

@@ -50,13 +50,19 @@ int check(const CLI::App& app, Options& o) {
   using io::SceneFormat;
   if (o.inFormat == SceneFormat::kUnknown) {
     return usage("input '" + o.input +
-                 "' is not a supported format (.obj .ply .stl .drc .vdb .svdag .esvdag .ssvdag "
-                 ".lsvdag)");
+                 "' is not a supported format (.obj .ply .stl .drc .gltf .glb .vdb .svdag .esvdag "
+                 ".ssvdag .lsvdag)");
+  }
+  if (o.inFormat == SceneFormat::kNvdb) {
+    return usage("input '" + o.input +
+                 "': NanoVDB input is not read (.nvdb is an output format only); convert the "
+                 ".vdb or .lsvdag file it was made from");
   }
   if (o.outFormat != SceneFormat::kLsvdag && o.outFormat != SceneFormat::kVdb &&
-      o.outFormat != SceneFormat::kSvdag && o.outFormat != SceneFormat::kEsvdag &&
-      o.outFormat != SceneFormat::kSsvdag) {
-    return usage("output '" + o.output + "' must end in .lsvdag, .vdb, .svdag, .esvdag or .ssvdag");
+      o.outFormat != SceneFormat::kNvdb && o.outFormat != SceneFormat::kSvdag &&
+      o.outFormat != SceneFormat::kEsvdag && o.outFormat != SceneFormat::kSsvdag) {
+    return usage("output '" + o.output +
+                 "' must end in .lsvdag, .vdb, .nvdb, .svdag, .esvdag or .ssvdag");
   }
   if (const std::string m = app::checkInputOptions(app, o.in, {o.inFormat}); !m.empty()) {
     return usage(m);
@@ -75,6 +81,8 @@ int check(const CLI::App& app, Options& o) {
     return rc;
   if (o.outFormat != SceneFormat::kVdb && app.count("--vdb-type"))
     return usage("--vdb-type applies to .vdb output only");
+  if (o.outFormat != SceneFormat::kNvdb && app.count("--nvdb-type"))
+    return usage("--nvdb-type applies to .nvdb output only");
   if (o.outFormat != SceneFormat::kLsvdag && o.zstd)
     return usage("--zstd applies to .lsvdag output only");
   if (o.outFormat != SceneFormat::kLsvdag && app.count("--encoding"))
@@ -147,20 +155,22 @@ std::vector<std::string> encodingNames() {
 
 int parseCommandLine(int argc, char** argv, Options& o) {
   CLI::App app{
-      "Converts between voxel scene formats. Inputs: triangle meshes (.obj .ply .stl .drc), "
-      "OpenVDB\n"
+      "Converts between voxel scene formats. Inputs: triangle meshes (.obj .ply .stl .drc),\n"
+      "glTF 2.0 scenes (.gltf .glb: every mesh instance placed by its node transforms), OpenVDB\n"
       "grids (.vdb), the paper tool's .svdag, .esvdag and .ssvdag files, and .lsvdag. Outputs: "
       ".lsvdag\n"
-      "(lossless sparse voxel DAG), .vdb (a BoolGrid, or --vdb-type mask), .svdag, .esvdag and\n"
-      ".ssvdag.\n"
+      "(lossless sparse voxel DAG), .vdb (a BoolGrid, or --vdb-type mask), .nvdb (a NanoVDB\n"
+      "float fog volume, or --nvdb-type mask; uncompressed), .svdag, .esvdag and .ssvdag.\n"
       "Meshes are voxelized conservatively: a voxel is set iff the closed triangle overlaps the\n"
       "closed voxel box. By default the scene cube is centred on the mesh's bounding box with\n"
       "side equal to its longest extent; --bbox places it explicitly. A .vdb grid keeps its\n"
       "transform; L is the smallest with 2^L >= the grid's extent (--levels may raise it).",
       kProgram};
-  app.add_option("input", o.input, "Input: .obj .ply .stl .drc .vdb .svdag .esvdag .ssvdag .lsvdag")
+  app.add_option("input", o.input,
+                 "Input: .obj .ply .stl .drc .gltf .glb .vdb .svdag .esvdag .ssvdag .lsvdag")
       ->required();
-  app.add_option("output", o.output, "Output: .lsvdag .vdb .svdag .esvdag .ssvdag")->required();
+  app.add_option("output", o.output, "Output: .lsvdag .vdb .nvdb .svdag .esvdag .ssvdag")
+      ->required();
   app::addInputOptions(app, o.in);
   app.add_option("-j,--threads", o.threads,
                  "Worker threads (default: all cores); output is identical for any count")
@@ -171,8 +181,14 @@ int parseCommandLine(int argc, char** argv, Options& o) {
                  "readers built without it cannot open it). The grid's class is fog volume "
                  "(1 inside, 0 outside)")
       ->check(CLI::IsMember({"mask", "bool"}));
+  app.add_option("--nvdb-type", o.nvdbType,
+                 ".nvdb output: float (default: a fog volume, active voxels 1.0 and background "
+                 "0, what NanoVDB's samplers and ray marchers read) or mask (a ValueMask grid, "
+                 "the active states only: about a tenth of the size)")
+      ->check(CLI::IsMember({"float", "mask"}));
   app.add_option("--lod", o.lod,
-                 "Coarsen to level of detail H before writing: each 2^H cube becomes one voxel")
+                 "Coarsen to level of detail H before writing: each 2^H cube becomes one voxel "
+                 "(.vdb and .nvdb output keep the scene's place: voxels 2^H times larger)")
       ->check(CLI::Range(0, kMaxLevels));
   app.add_option("--encoding", o.encodingName,
                  ".lsvdag output: the node encoding. svdag (default; format 1.0): 32-bit words, "

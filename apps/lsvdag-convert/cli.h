@@ -18,6 +18,7 @@ struct Options {
   bool quiet = false, zstd = false;
   bool force = false;  // replace an existing output (and --stats-json)
   std::string vdbType = "bool";
+  std::string nvdbType = "float";
   std::string encodingName = "svdag";
   NodeEncoding encoding = NodeEncoding::kSvdag;
   bool lossy = false;
@@ -29,6 +30,12 @@ struct Options {
   double diffFactor = 0;     // --diff-factor, when given
   uint64_t maxRefCount = 0;  // --max-refcount, when given
 };
+
+/// Whether output in `format` applies --lod itself (the .vdb and .nvdb
+/// exports: the grid keeps the scene's place, its voxels 2^lod times larger).
+inline bool exportsLod(io::SceneFormat format) {
+  return format == io::SceneFormat::kVdb || format == io::SceneFormat::kNvdb;
+}
 
 /// Parses and checks the command line into `o`. Returns -1 to go on, or the
 /// exit code after --help or --version (kExitOk) or a usage error (printed,

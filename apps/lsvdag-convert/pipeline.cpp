@@ -12,6 +12,7 @@
 #include <string>
 #include <utility>
 
+#include "lsvdag/io/nanovdb_io.h"
 #include "lsvdag/io/paper_compact_io.h"
 #include "lsvdag/io/svdag_io.h"
 #include "lsvdag/io/vdb_io.h"
@@ -106,6 +107,15 @@ Status save(const Options& o, Dag&& dag, const Metadata& meta, app::ProgressBar&
       v.progress = bar.callback();
       return io::writeVdb(o.output, dag, v);
     }
+    case io::SceneFormat::kNvdb: {
+      io::NanoVdbExportOptions n;
+      n.type = o.nvdbType == "mask" ? io::NanoVdbGridType::kMask : io::NanoVdbGridType::kFloat;
+      n.lod = o.lod;
+      n.metadata = meta;
+      n.memoryLimit = app::remainingBudget(o.in.memoryLimitBytes);
+      n.progress = bar.callback();
+      return io::writeNanoVdb(o.output, dag, n);
+    }
     case io::SceneFormat::kSvdag:
       return io::writeSvdag(o.output, dag);
     case io::SceneFormat::kEsvdag:
@@ -172,8 +182,9 @@ Result<Run> run(Options& o, app::ProgressBar& bar, std::string* usage) {
     *usage = app::lodExceeds(o.lod, dag.levels, o.input);
     return invalidArgument(*usage);
   }
-  // A .vdb export applies the level of detail itself, keeping its transform.
-  if (o.lod > 0 && o.outFormat != io::SceneFormat::kVdb) {
+  // The .vdb and .nvdb exports apply the level of detail themselves,
+  // keeping their transform.
+  if (o.lod > 0 && !exportsLod(o.outFormat)) {
     Result<Dag> coarse = coarsen(dag, o.lod);
     if (!coarse) return coarse.status();
     dag = std::move(coarse).value();

@@ -74,9 +74,8 @@ Status writeStatsJson(const Options& o, const Run& r) {
 
 void printSummary(const Options& o, const Run& r) {
   const Run::Written& w = r.written;
-  const std::string lodNote = o.lod > 0 && o.outFormat == io::SceneFormat::kVdb
-                                  ? " (before --lod " + std::to_string(o.lod) + ")"
-                                  : "";
+  const std::string lodNote =
+      o.lod > 0 && exportsLod(o.outFormat) ? " (before --lod " + std::to_string(o.lod) + ")" : "";
   // What was written first (the file's own size, in whatever format), then
   // the scene's size in the svdag layout and the paper's accounting.
   std::error_code ec;

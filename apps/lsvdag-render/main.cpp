@@ -229,9 +229,9 @@ Result<Scene> openScene(const std::string& path, const Options& o, std::string& 
 
 const char* kDescription =
     "Renders a .lsvdag scene to an 8-bit RGB PNG by casting rays through the DAG (all cores\n"
-    "by default). A mesh (.obj .ply .stl .drc, with --levels), a .vdb or a paper tool's\n"
-    ".svdag, .esvdag or .ssvdag file is built in memory first, with the input options (which\n"
-    "apply to --compare B as well); any other name is read as .lsvdag.\n"
+    "by default). A mesh (.obj .ply .stl .drc .gltf .glb, with --levels), a .vdb or a\n"
+    "paper tool's .svdag, .esvdag or .ssvdag file is built in memory first, with the input\n"
+    "options (which apply to --compare B as well); any other name is read as .lsvdag.\n"
     "\n"
     "Camera: a pinhole at --eye looking at --target (world coordinates, the scene's grid\n"
     "transform applies), --fov the vertical field of view in degrees; the image's up is the\n"

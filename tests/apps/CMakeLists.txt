@@ -66,6 +66,9 @@ add_dependencies(lsvdag_faults_cli_tests lsvdag_io_faults)
 lsvdag_app_test(lsvdag_hostile_cli_tests hostile_test.cpp APPS lsvdag-convert lsvdag-render
                 DEFINES LSVDAG_HOSTILE_DIR="${PROJECT_SOURCE_DIR}/tests/data/hostile")
 
+# glTF scenes (.glb) through lsvdag-convert and lsvdag-info.
+lsvdag_app_test(lsvdag_gltf_cli_tests gltf_cli_test.cpp APPS lsvdag-convert lsvdag-info)
+
 # One exit-status convention for every tool: a row of the guide's table each.
 lsvdag_app_test(lsvdag_exit_codes_cli_tests exit_codes_test.cpp
                 APPS lsvdag-convert lsvdag-info lsvdag-validate lsvdag-diff lsvdag-render)
@@ -147,3 +150,8 @@ target_compile_definitions(lsvdag_encoding_cli_tests PRIVATE
 add_dependencies(lsvdag_encoding_cli_tests lsvdag-convert lsvdag-info lsvdag-validate lsvdag-diff
                  lsvdag-render)
 gtest_discover_tests(lsvdag_encoding_cli_tests TEST_PREFIX "apps." DISCOVERY_TIMEOUT 60)
+
+# .nvdb output read back with NanoVDB, against lsvdag-info and the .vdb output,
+# and checked by NanoVDB's tools when they are installed.
+lsvdag_app_test(lsvdag_nanovdb_cli_tests nanovdb_cli_test.cpp APPS lsvdag-convert lsvdag-info
+                LIBS lsvdag::io lsvdag_nanovdb)

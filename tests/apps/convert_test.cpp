@@ -56,7 +56,7 @@ TEST(ConvertCli, UsageErrorsExitTwoAndWriteNothing) {
       {{mesh, out, "--levels", "x"}, "--levels"},
       {{mesh, out, "--levels", "5", "--frobnicate"}, "frobnicate"},
       {{mesh, dir.file("t.obj"), "--levels", "5"},
-       "must end in .lsvdag, .vdb, .svdag, .esvdag or .ssvdag"},
+       "must end in .lsvdag, .vdb, .nvdb, .svdag, .esvdag or .ssvdag"},
       {{dir.write("t.xyz", "1 2 3\n"), out, "--levels", "5"}, "not a supported"},
       {{mesh, out, "--levels", "5", "--chunk-levels", "6"}, "exceeds --levels"},
       {{mesh, out, "--levels", "5", "--bbox", "0", "0", "0"}, "bbox"},

@@ -54,6 +54,8 @@ const std::vector<Output>& outputs() {
       {"scene.esvdag", {}},
       {"scene.ssvdag", {}},
       {"scene.vdb", {}},
+      {"scene.nvdb", {}},
+      {"mask.nvdb", {"--nvdb-type", "mask"}},
   };
   return all;
 }
@@ -112,7 +114,8 @@ TEST(ConvertFaults, SpillWriteFailureLeavesNoSpillFiles) {
 }
 
 // Allocations that fail (a small `ulimit -v`) while building, in the lossy
-// pass and in the OpenVDB export: "out of memory", exit 1, nothing left.
+// pass and in the OpenVDB and NanoVDB exports: "out of memory", exit 1,
+// nothing left.
 // (AddressSanitizer needs far more address space than any such limit.)
 TEST(ConvertFaults, OutOfMemoryIsAClearErrorThatLeavesNothing) {
 #if defined(__SANITIZE_ADDRESS__)
@@ -130,6 +133,7 @@ TEST(ConvertFaults, OutOfMemoryIsAClearErrorThatLeavesNothing) {
       {{kSample, out.file("b.lsvdag"), "--levels", "12", "-q"}, 300000},
       {{kSample, out.file("c.lsvdag"), "--levels", "11", "--lossy", "-q"}, 160000},
       {{scene, out.file("d.vdb"), "-q"}, 130000},
+      {{scene, out.file("e.nvdb"), "-q"}, 200000},
   };
   // Where exactly memory runs out depends on the machine's libraries: each
   // run either succeeds or fails cleanly, and most here run out.
@@ -247,6 +251,12 @@ RunLimits injected(const std::string& files, const std::string& op, uint64_t at,
   return limits;
 }
 
+// Options that make a conversion of the sample spill thousands of times
+// (2,808 spill reads, 1,632 writes: every table is spilled), --levels first.
+std::vector<std::string> spillingOptions() {
+  return {"--levels", "8", "--memory-limit", "1K", "--chunk-levels", "5"};
+}
+
 // How many watched calls a run makes (with none failing); the run succeeds.
 uint64_t watchedCalls(const std::vector<std::string>& args, const std::string& files,
                       const std::string& op) {
@@ -288,9 +298,9 @@ TEST(ConvertFaults, SpillReadsAndWritesFailingAtAnyCallLeaveNothing) {
   const std::string out = dir.file("out.lsvdag");
   int runs = 0;
   for (const char* lossy : {"", "--lossy"}) {
-    std::vector<std::string> args = {kSample,    out,   "--levels",       "11",
-                                     "-q",       "-f",  "--memory-limit", "8M",
-                                     "--tmpdir", spill, "--chunk-levels", "6"};
+    std::vector<std::string> args = {kSample, out, "-q", "-f", "--tmpdir", spill};
+    const std::vector<std::string> spilling = spillingOptions();
+    args.insert(args.end(), spilling.begin(), spilling.end());
     if (*lossy) args.push_back(lossy);
     for (const std::string op : {"read", "write"}) {
       if (kSanitized && *lossy && op == "write") continue;
@@ -344,19 +354,23 @@ TEST(ConvertFaults, PartialReadsAndWritesGiveTheSameFile) {
   TempDir dir;
   const std::string spill = dir.file("spill");
   ASSERT_EQ(runApp("/bin/mkdir", {spill}).exitCode, 0);
-  const std::vector<std::string> spilling = {"--memory-limit", "8M", "--tmpdir", spill,
-                                             "--chunk-levels", "6"};
+  // Spill files bigger than a read's buffer (the calls are cut only then).
+  const std::string levels = "11";
+  const std::vector<std::string> spilling = {"--memory-limit", "8M", "--chunk-levels", "6",
+                                             "--tmpdir",       spill};
   struct Case {
     Output output;
     std::string files, op;
   };
-  std::vector<Case> cases = {{{"spilled.lsvdag", spilling, "11"}, "spill", "read"},
-                             {{"spilled.lsvdag", spilling, "11"}, "spill", "write"}};
-  std::vector<std::string> lossySpilling = spilling;
-  lossySpilling.push_back("--lossy");
-  cases.push_back({{"lossy.lsvdag", lossySpilling, "11"}, "spill", "read"});
+  std::vector<Case> cases = {{{"spilled.lsvdag", spilling, levels.c_str()}, "spill", "read"}};
+  if (!kSanitized) {
+    cases.push_back({{"spilled.lsvdag", spilling, levels.c_str()}, "spill", "write"});
+    std::vector<std::string> lossySpilling = spilling;
+    lossySpilling.push_back("--lossy");
+    cases.push_back({{"lossy.lsvdag", lossySpilling, levels.c_str()}, "spill", "read"});
+  }
   for (const Output& o : outputs()) {
-    const bool few = o.name == "raw.lsvdag" || o.name == "scene.vdb";
+    const bool few = o.name == "raw.lsvdag" || o.name == "scene.vdb" || o.name == "scene.nvdb";
     if (!kSanitized || few) cases.push_back({o, "output", "write"});
   }
   // A .vdb file holds a random UUID at bytes 21 to 56: it is left out.

@@ -3,7 +3,8 @@
 # options. This converts the sample mesh and the golden files in every output
 # form and compares each result's SHA-256 with tests/data/expected-outputs.txt,
 # made by an earlier build: a change in any byte of any output fails here.
-# (.vdb files hold a random UUID at bytes 21..56, which is zeroed first.)
+# (.vdb files hold a random UUID at bytes 21..56, which is zeroed first; .nvdb
+# files hold nothing random and are compared whole.)
 #
 #   outputs_unchanged.sh CONVERT SOURCE_DIR WORK_DIR [--update]
 #
@@ -35,6 +36,9 @@ cases=(
   "knot-l7.svdag|$mesh|-l 7"
   "knot-l6.vdb|$mesh|-l 6 --vdb-type mask"
   "knot-l6-bool.vdb|$mesh|-l 6"
+  "knot-l6.nvdb|$mesh|-l 6"
+  "knot-l6-mask.nvdb|$mesh|-l 6 --nvdb-type mask"
+  "knot-l8-lod2.nvdb|$mesh|-l 8 --lod 2"
   "knot-l8-compact.lsvdag|$mesh|-l 8 --encoding compact"
   "knot-l8-symmetric.lsvdag|$mesh|-l 8 --encoding symmetric"
   "knot-l8-symmetric-lossy-zstd.lsvdag|$mesh|-l 8 --lossy --method paper --encoding symmetric --zstd"
@@ -49,7 +53,7 @@ cases=(
 for f in "$golden"/*.lsvdag; do
   b=$(basename "$f" .lsvdag)
   cases+=("$b.lsvdag|$f|" "$b.svdag|$f|" "$b-lossy.lsvdag|$f|--lossy --method paper"
-          "$b-rd.lsvdag|$f|--lossy" "$b.vdb|$f|")
+          "$b-rd.lsvdag|$f|--lossy" "$b.vdb|$f|" "$b.nvdb|$f|")
 done
 # Round trips through the other formats come back to the same .lsvdag.
 cases+=("knot-l7-via-svdag.lsvdag|@knot-l7.svdag|" "knot-l6-via-vdb.lsvdag|@knot-l6.vdb|")

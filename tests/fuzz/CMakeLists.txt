@@ -21,6 +21,9 @@ if(LSVDAG_BUILD_IO)
   lsvdag_fuzzer(svdag_import SOURCES fuzz_svdag_import.cpp LIBS lsvdag::io)
   # The paper tool's .esvdag and .ssvdag importer.
   lsvdag_fuzzer(paper_compact_import SOURCES fuzz_paper_compact_import.cpp LIBS lsvdag::io)
+  # The glTF reader: the checks and sanitized copy of lsvdag_io_parsers, then
+  # Draco's scene io on that copy.
+  lsvdag_fuzzer(gltf_read SOURCES fuzz_gltf_read.cpp LIBS lsvdag::io)
 endif()
 
 # The adapters' parsers of untrusted bytes that run before Draco or OpenVDB

@@ -1,6 +1,7 @@
 # Helpers shared by the test suites: an independent brute-force voxelizer,
 # voxel-set and Dag comparison, deterministic random numbers, temp dirs.
-add_library(lsvdag_test_support STATIC reference_voxelizer.cpp test_support.cpp run_app.cpp)
+add_library(lsvdag_test_support STATIC gltf_writer.cpp reference_voxelizer.cpp test_support.cpp
+                                       run_app.cpp)
 target_include_directories(lsvdag_test_support PUBLIC ${PROJECT_SOURCE_DIR}/tests
                                                       ${PROJECT_SOURCE_DIR}/lib/src)
 target_link_libraries(lsvdag_test_support PUBLIC lsvdag::lsvdag GTest::gmock GTest::gtest

@@ -91,6 +91,11 @@ constexpr const char* kMetaProducer = "producer";  // program and version that w
 constexpr const char* kMetaOptions = "options";    // options the scene was built with
 constexpr const char* kMetaSource = "source";      // input the scene was built from
 constexpr const char* kMetaError = "error";        // measured error of a lossy pass
+// A glTF scene's make-up (io::readMeshFile): its meshes with triangles, their
+// placed copies (one per node that uses one), the triangles voxelized.
+constexpr const char* kMetaSourceMeshes = "source.meshes";
+constexpr const char* kMetaSourceInstances = "source.instances";
+constexpr const char* kMetaSourceTriangles = "source.triangles";
 // The lossy pass's options and exact outcome (see lsvdag/lossy.h); numbers as decimal text.
 constexpr const char* kMetaLossyMethod = "lossy.method";  // "rate-distortion" or "paper"
 constexpr const char* kMetaLossyDiffFactor = "lossy.diff_factor";

@@ -11,6 +11,7 @@
 
 #include "core/text.h"
 #include "lsvdag/io/mesh_io.h"
+#include "lsvdag/io/nanovdb_io.h"
 #include "lsvdag/io/paper_compact_io.h"
 #include "lsvdag/io/svdag_io.h"
 
@@ -45,7 +46,12 @@ Status checkOptions(const std::string& path, SceneFormat format, const SceneOpti
   if (format == SceneFormat::kUnknown) {
     return invalidArgument(path +
                            ": not a scene file this library reads (by extension: .obj .ply .stl "
-                           ".drc .vdb .svdag .esvdag .ssvdag .lsvdag)");
+                           ".drc .gltf .glb .vdb .svdag .esvdag .ssvdag .lsvdag)");
+  }
+  if (format == SceneFormat::kNvdb) {
+    return invalidArgument(path +
+                           ": NanoVDB input is not read (.nvdb is an output format only); read "
+                           "the .vdb or .lsvdag file it was made from");
   }
   const bool built = format == SceneFormat::kMesh || format == SceneFormat::kVdb;
   if (format == SceneFormat::kMesh && o.levels == 0) {
@@ -95,7 +101,8 @@ Result<BuildResult> build(const std::string& path, VoxelSource& source, const Sc
 
 Status readMeshScene(const std::string& path, const SceneOptions& o, Scene& scene) {
   const auto start = Clock::now();
-  LSVDAG_ASSIGN_OR_RETURN(TriangleMesh mesh, readMesh(path));
+  LSVDAG_ASSIGN_OR_RETURN(MeshFile file, readMeshFile(path));
+  const TriangleMesh& mesh = file.mesh;
   const auto read = Clock::now();
   auto source = makeMeshSource(mesh, o.levels, o.fit);
   if (!source) return withPath(path, source.status());
@@ -127,7 +134,9 @@ Status readMeshScene(const std::string& path, const SceneOptions& o, Scene& scen
   scene.stats.readSeconds = seconds(start, read);
   scene.stats.buildSeconds = seconds(read, Clock::now());
   scene.stats.triangles = mesh.triangleCount();
+  scene.metadata = std::move(file.metadata);  // a glTF scene's make-up
   scene.metadata[kMetaOptions] = meshOptionsText(o.levels, o.fit);
+  scene.notes = std::move(file.notes);
   return Status::ok();
 }
 
@@ -165,6 +174,7 @@ SceneFormat sceneFormatOf(const std::string& path) {
   if (hasExtension(path, ".esvdag")) return SceneFormat::kEsvdag;
   if (hasExtension(path, ".ssvdag")) return SceneFormat::kSsvdag;
   if (hasExtension(path, ".lsvdag")) return SceneFormat::kLsvdag;
+  if (isNanoVdbPath(path)) return SceneFormat::kNvdb;
   return SceneFormat::kUnknown;
 }
 
@@ -182,6 +192,8 @@ const char* sceneFormatName(SceneFormat format) {
       return ".ssvdag";
     case SceneFormat::kLsvdag:
       return ".lsvdag";
+    case SceneFormat::kNvdb:
+      return ".nvdb";
     case SceneFormat::kUnknown:
       break;
   }
@@ -227,6 +239,7 @@ Result<Scene> readScene(const std::string& path, const SceneOptions& options) {
       scene.metadata = std::move(file.info.metadata);
       return scene;  // the file's own metadata
     }
+    case SceneFormat::kNvdb:  // refused by checkOptions()
     case SceneFormat::kUnknown:
       return internalError(path + ": unknown scene format");
   }

@@ -22,11 +22,11 @@ using testing::readQuietly;
 using testing::TempDir;
 
 TEST(IsMeshPath, KnowsTheExtensions) {
-  for (const char* p :
-       {"a.obj", "a.ply", "a.stl", "a.drc", "A.OBJ", "dir.x/b.Ply", "/tmp/x.y.stl"}) {
+  for (const char* p : {"a.obj", "a.ply", "a.stl", "a.drc", "a.gltf", "a.glb", "A.OBJ", "B.GLB",
+                        "dir.x/b.Ply", "/tmp/x.y.stl"}) {
     EXPECT_TRUE(io::isMeshPath(p)) << p;
   }
-  for (const char* p : {"a", "a.vdb", "a.objx", "obj", "dir.obj/file", "a.", ""}) {
+  for (const char* p : {"a", "a.vdb", "a.objx", "a.gltfx", "obj", "dir.obj/file", "a.", ""}) {
     EXPECT_FALSE(io::isMeshPath(p)) << p;
   }
 }

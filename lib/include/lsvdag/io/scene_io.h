@@ -25,18 +25,19 @@ namespace lsvdag::io {
 /// The kinds of scene file readScene() reads.
 enum class SceneFormat {
   kUnknown,
-  kMesh,    // .obj .ply .stl .drc, voxelized
+  kMesh,    // .obj .ply .stl .drc .gltf .glb, voxelized
   kVdb,     // .vdb: one OpenVDB grid
   kSvdag,   // the paper tool's .svdag
   kEsvdag,  // the paper tool's .esvdag (compact)
   kSsvdag,  // the paper tool's .ssvdag (compact, shared up to reflection)
   kLsvdag,  // .lsvdag
+  kNvdb,    // .nvdb: a NanoVDB grid, written (nanovdb_io.h), never read
 };
 
 /// The format that `path`'s extension names (case-insensitive), or kUnknown.
 LSVDAG_API SceneFormat sceneFormatOf(const std::string& path);
 
-/// "mesh", ".vdb", ".svdag", ".esvdag", ".ssvdag", ".lsvdag" or "unknown".
+/// "mesh", ".vdb", ".svdag", ".esvdag", ".ssvdag", ".lsvdag", ".nvdb" or "unknown".
 LSVDAG_API const char* sceneFormatName(SceneFormat format);
 
 struct SceneOptions {
@@ -82,7 +83,8 @@ struct Scene {
   /// kMetaOptions ("levels=10 voxelization=conservative-surface
   /// fit=bounding-box-cube", "levels=8 grid=ls voxels=surface", "levels=10
   /// from=svdag", "levels=10 from=ssvdag"), with the kVdbMeta* entries of a
-  /// .vdb import.
+  /// .vdb import and the kMetaSource{Meshes,Instances,Triangles} entries of a
+  /// glTF scene (io::readMeshFile()).
   Metadata metadata;
   /// Things to tell the user, such as which grid of a .vdb file was chosen.
   std::vector<std::string> notes;
@@ -96,7 +98,8 @@ struct Scene {
 /// readPaperCompact() and .lsvdag files with readFile().
 ///
 /// Fails with kInvalidArgument naming the path for an unknown extension
-/// (the message lists the known ones), a mesh without `levels`, `levels`
+/// (the message lists the known ones), a .nvdb file (NanoVDB output is
+/// written, not read), a mesh without `levels`, `levels`
 /// outside [3, 20] or given for a file that has its own, `fit.useBox` for
 /// anything but a mesh, or a grid, voxel selection or threshold for anything
 /// but a .vdb file; kCancelled when `build.progress` asks to stop; otherwise

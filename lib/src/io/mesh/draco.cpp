@@ -14,10 +14,8 @@
 #include "io/mesh/mesh_formats.h"
 
 namespace lsvdag::detail {
-namespace {
 
-// Copies positions and triangles out of a decoded Draco mesh.
-Result<TriangleMesh> fromDraco(const std::string& name, const draco::Mesh& mesh) {
+Result<TriangleMesh> meshFromDraco(const std::string& name, const draco::Mesh& mesh) {
   const draco::PointAttribute* pos = mesh.GetNamedAttribute(draco::GeometryAttribute::POSITION);
   if (pos == nullptr || pos->num_components() < 3) {
     return invalidInput(name + ": the mesh has no 3D vertex positions");
@@ -48,6 +46,8 @@ Result<TriangleMesh> fromDraco(const std::string& name, const draco::Mesh& mesh)
   return out;
 }
 
+namespace {
+
 // The decoded mesh, checked against what the scan counted (0: not counted).
 Result<TriangleMesh> checked(const std::string& name, const draco::Mesh& mesh,
                              const MeshCounts& expect) {
@@ -55,7 +55,7 @@ Result<TriangleMesh> checked(const std::string& name, const draco::Mesh& mesh,
     return invalidInput(name + ": the reader decoded " + std::to_string(mesh.num_faces()) +
                         " triangles where the file holds " + std::to_string(expect.triangles));
   }
-  LSVDAG_ASSIGN_OR_RETURN(TriangleMesh out, fromDraco(name, mesh));
+  LSVDAG_ASSIGN_OR_RETURN(TriangleMesh out, meshFromDraco(name, mesh));
   if (expect.vertices != 0 && out.vertexCount() != expect.vertices) {
     return invalidInput(name + ": the reader decoded " + std::to_string(out.vertexCount()) +
                         " vertices where the file holds " + std::to_string(expect.vertices));

@@ -1,6 +1,8 @@
 // The mesh readers behind io::readMesh() (lsvdag/io/mesh_io.h), one file per
 // format: obj.cpp, ply.cpp and stl.cpp parse bytes on their own; draco.cpp
-// hands OBJ, PLY and .drc files to Draco's decoders; read_mesh.cpp maps the
+// hands OBJ, PLY and .drc files to Draco's decoders; gltf_scan.cpp and
+// gltf.cpp read glTF scenes (.gltf, .glb; see gltf.h for what Draco's glTF
+// decoder does with bad files and how it is guarded); read_mesh.cpp maps the
 // file and picks the reader by extension.
 //
 // Draco 1.5.5 trusts its input, so no byte reaches it unchecked. What it does
@@ -52,6 +54,10 @@
 #include "lsvdag/mesh.h"
 #include "lsvdag/status.h"
 
+namespace draco {
+class Mesh;
+}  // namespace draco
+
 namespace lsvdag::detail {
 
 /// What a scanner found in a file that Draco then decodes: the decoded mesh
@@ -82,5 +88,9 @@ Result<TriangleMesh> readStl(const char* data, size_t size, const std::string& n
 Result<TriangleMesh> decodeObj(const char* data, size_t size, const std::string& name);
 Result<TriangleMesh> decodePly(const char* data, size_t size, const std::string& name);
 Result<TriangleMesh> decodeDrc(const char* data, size_t size, const std::string& name);
+
+/// The positions and triangles of a decoded Draco mesh, every face's points
+/// checked (draco.cpp; also used by the glTF reader, gltf.h).
+Result<TriangleMesh> meshFromDraco(const std::string& name, const draco::Mesh& mesh);
 
 }  // namespace lsvdag::detail

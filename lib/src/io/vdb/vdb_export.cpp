@@ -25,12 +25,103 @@
 
 #include "core/file_io.h"
 #include "core/memory.h"
+#include "io/vdb/export_grid.h"
+#include "io/vdb/export_size.h"
+#include "io/vdb/fd_write_buffer.h"
 #include "io/vdb/mask_blocks.h"
 #include "io/vdb/preparse.h"
 #include "io/vdb/vdb_util.h"
 #include "lsvdag/io/vdb_grid.h"
 #include "lsvdag/io/vdb_io.h"
 #include "lsvdag/version.h"
+
+namespace lsvdag::detail {
+
+// Occurrences in the expanded scene of the nodes of each height h in
+// [3, levels] (index h), counted top-down over the Dag's pointers. The sums
+// of detail::effectiveRefCounts() per height, without its table of a count
+// per node (two heights at a time here: the export runs near the limit).
+std::vector<double> occurrencesPerHeight(const Dag& dag) {
+  std::vector<double> perHeight(static_cast<size_t>(dag.levels) + 1, 0.0);
+  if (dag.empty() || dag.levels < 3) return perHeight;
+  std::vector<double> occ(dag.level(dag.levels).nodeCount(), 0.0);
+  if (!occ.empty()) occ[0] = 1.0;
+  perHeight[static_cast<size_t>(dag.levels)] = 1.0;
+  for (int h = dag.levels; h > 3; --h) {
+    const InteriorLevel& lv = dag.level(h);
+    std::vector<double> next(dag.level(h - 1).nodeCount(), 0.0);
+    double sum = 0;
+    for (uint32_t n = 0; n < lv.nodeCount(); ++n) {
+      const int children = __builtin_popcount(lv.masks[n]);
+      for (int c = 0; c < children; ++c)
+        next[lv.children[lv.firstChild[n] + uint32_t(c)]] += occ[n];
+      sum += occ[n] * children;
+    }
+    perHeight[static_cast<size_t>(h - 1)] = sum;
+    occ = std::move(next);
+  }
+  return perHeight;
+}
+
+VdbTreeNodes vdbTreeNodes(const std::vector<double>& occurrences, int lod) {
+  const int levels = static_cast<int>(occurrences.size()) - 1;
+  // Nodes of height h of the scene at this level of detail (at least one).
+  auto at = [&](int h) {
+    const int k = h + lod;
+    return k > levels ? 1.0 : std::max(1.0, occurrences[static_cast<size_t>(k)]);
+  };
+  VdbTreeNodes n;
+  if (levels - lod < 0) return n;
+  n.leaves = at(3);
+  n.lower = at(7);
+  n.upper = at(12);
+  return n;
+}
+
+namespace {
+
+template <typename GridT>
+double treeBytes(const VdbTreeNodes& n) {
+  using TreeT = typename GridT::TreeType;
+  using Internal5 = typename TreeT::RootNodeType::ChildNodeType;  // 4096^3 voxels
+  using Internal4 = typename Internal5::ChildNodeType;            // 128^3
+  using LeafT = typename TreeT::LeafNodeType;                     // 8^3
+  using ValueT = typename GridT::ValueType;
+  constexpr double kAllocation = 16;  // the allocator's bookkeeping per allocation
+  // A leaf of bools or of the mask holds its bits; others allocate their values.
+  constexpr bool kBits = std::is_same_v<ValueT, bool> || std::is_same_v<ValueT, openvdb::ValueMask>;
+  const double leaf = sizeof(LeafT) + kAllocation +
+                      (kBits ? 0.0 : double(LeafT::SIZE * sizeof(ValueT)) + kAllocation);
+  return n.leaves * leaf + n.lower * (sizeof(Internal4) + kAllocation) +
+         n.upper * (sizeof(Internal5) + kAllocation);
+}
+
+}  // namespace
+
+double vdbTreeBytes(VdbTreeKind kind, const VdbTreeNodes& n) {
+  switch (kind) {
+    case VdbTreeKind::kBool:
+      return treeBytes<openvdb::BoolGrid>(n);
+    case VdbTreeKind::kFloat:
+      return treeBytes<openvdb::FloatGrid>(n);
+    case VdbTreeKind::kMask:
+      break;
+  }
+  return treeBytes<openvdb::MaskGrid>(n);
+}
+
+std::string approxSizeText(double bytes) {
+  char text[64];
+  if (bytes < double(1 << 30)) {
+    std::snprintf(text, sizeof(text), "%.0f MiB", bytes / double(1 << 20));
+  } else {
+    std::snprintf(text, sizeof(text), bytes < 1e3 * (1 << 30) ? "%.1f GiB" : "%.3g GiB",
+                  bytes / double(1 << 30));
+  }
+  return text;
+}
+
+}  // namespace lsvdag::detail
 
 namespace lsvdag::io {
 namespace {
@@ -96,64 +187,14 @@ ExportPlacement exportPlacement(const GridTransform& t, const Metadata& meta, bo
   return p;
 }
 
-// Occurrences in the expanded scene of the nodes of each height h in
-// [3, levels] (index h), counted top-down over the Dag's pointers. The sums
-// of detail::effectiveRefCounts() per height, without its table of a count
-// per node (two heights at a time here: the export runs near the limit).
-std::vector<double> occurrencesPerHeight(const Dag& dag) {
-  std::vector<double> perHeight(static_cast<size_t>(dag.levels) + 1, 0.0);
-  if (dag.empty() || dag.levels < 3) return perHeight;
-  std::vector<double> occ(dag.level(dag.levels).nodeCount(), 0.0);
-  if (!occ.empty()) occ[0] = 1.0;
-  perHeight[static_cast<size_t>(dag.levels)] = 1.0;
-  for (int h = dag.levels; h > 3; --h) {
-    const InteriorLevel& lv = dag.level(h);
-    std::vector<double> next(dag.level(h - 1).nodeCount(), 0.0);
-    double sum = 0;
-    for (uint32_t n = 0; n < lv.nodeCount(); ++n) {
-      const int children = __builtin_popcount(lv.masks[n]);
-      for (int c = 0; c < children; ++c)
-        next[lv.children[lv.firstChild[n] + uint32_t(c)]] += occ[n];
-      sum += occ[n] * children;
-    }
-    perHeight[static_cast<size_t>(h - 1)] = sum;
-    occ = std::move(next);
-  }
-  return perHeight;
+detail::VdbTreeKind kindOf(VdbGridType type) {
+  return type == VdbGridType::kBool ? detail::VdbTreeKind::kBool : detail::VdbTreeKind::kMask;
 }
 
-template <typename GridT>
-double gridBytes(const std::vector<double>& occurrences, int lod) {
-  using TreeT = typename GridT::TreeType;
-  using Internal5 = typename TreeT::RootNodeType::ChildNodeType;  // 4096^3 voxels
-  using Internal4 = typename Internal5::ChildNodeType;            // 128^3
-  using LeafT = typename TreeT::LeafNodeType;                     // 8^3
-  constexpr double kAllocation = 16;  // the allocator's bookkeeping per node
+double gridBytesOf(detail::VdbTreeKind kind, const std::vector<double>& occurrences, int lod) {
   const int levels = static_cast<int>(occurrences.size()) - 1;
-  // Nodes of height h of the scene at this level of detail (at least one).
-  auto at = [&](int h) {
-    const int k = h + lod;
-    return k > levels ? 1.0 : std::max(1.0, occurrences[static_cast<size_t>(k)]);
-  };
   if (levels - lod < 0) return 0;
-  return at(3) * (sizeof(LeafT) + kAllocation) + at(7) * (sizeof(Internal4) + kAllocation) +
-         at(12) * (sizeof(Internal5) + kAllocation);
-}
-
-double gridBytesOf(VdbGridType type, const std::vector<double>& occurrences, int lod) {
-  return type == VdbGridType::kBool ? gridBytes<openvdb::BoolGrid>(occurrences, lod)
-                                    : gridBytes<openvdb::MaskGrid>(occurrences, lod);
-}
-
-std::string gib(double bytes) {
-  char text[64];
-  if (bytes < double(1 << 30)) {
-    std::snprintf(text, sizeof(text), "%.0f MiB", bytes / double(1 << 20));
-  } else {
-    std::snprintf(text, sizeof(text), bytes < 1e3 * (1 << 30) ? "%.1f GiB" : "%.3g GiB",
-                  bytes / double(1 << 30));
-  }
-  return text;
+  return detail::vdbTreeBytes(kind, detail::vdbTreeNodes(occurrences, lod));
 }
 
 template <typename GridT>
@@ -188,31 +229,42 @@ typename GridT::Ptr buildGrid(const Dag& dag, const int64_t indexOrigin[3], uint
     return masks[slot[node]];
   };
 
-  // Depth-first over the Dag down to height 3, never below.
+  // Depth-first over the Dag down to height 3, never below. When memory runs
+  // out, the nodes made so far are freed without allocating (see
+  // releaseNodes()) before the exception goes on.
   uint64_t done = 0;
-  forEachNodeAt(dag, 3, [&](uint32_t node, uint32_t x, uint32_t y, uint32_t z) {
-    if (*cancelled) return;  // the walk cannot stop; what is left is skipped
-    if (progress && ++done % 4096 == 0 && !progress(Progress{"export", done, total, 0})) {
-      *cancelled = true;
-      return;
-    }
-    const Coord origin(static_cast<int32_t>(indexOrigin[0] + x),
-                       static_cast<int32_t>(indexOrigin[1] + y),
-                       static_cast<int32_t>(indexOrigin[2] + z));
-    auto leaf = std::make_unique<LeafT>(origin);
-    const MaskT& mask = maskOf(node);
-    leaf->setValueMask(mask);
-    if constexpr (std::is_same_v<typename GridT::ValueType, bool>) {
-      leaf->buffer() = typename LeafT::Buffer(mask);
-    }
-    acc.addLeaf(leaf.release());
-  });
+  try {
+    forEachNodeAt(dag, 3, [&](uint32_t node, uint32_t x, uint32_t y, uint32_t z) {
+      if (*cancelled) return;  // the walk cannot stop; what is left is skipped
+      if (progress && ++done % 4096 == 0 && !progress(Progress{"export", done, total, 0})) {
+        *cancelled = true;
+        return;
+      }
+      const Coord origin(static_cast<int32_t>(indexOrigin[0] + x),
+                         static_cast<int32_t>(indexOrigin[1] + y),
+                         static_cast<int32_t>(indexOrigin[2] + z));
+      auto leaf = std::make_unique<LeafT>(origin);
+      const MaskT& mask = maskOf(node);
+      leaf->setValueMask(mask);
+      if constexpr (std::is_same_v<typename GridT::ValueType, bool>) {
+        leaf->buffer() = typename LeafT::Buffer(mask);
+      } else if constexpr (std::is_same_v<typename GridT::ValueType, float>) {
+        float* values = leaf->buffer().data();  // 0 (the background) where inactive
+        for (auto on = mask.beginOn(); on; ++on) values[on.pos()] = 1.0f;
+      }
+      acc.addLeaf(leaf.release());
+    });
+  } catch (...) {
+    acc.clear();
+    detail::releaseNodes(*grid);
+    throw;
+  }
   return grid;
 }
 
-}  // namespace
-
-Result<openvdb::GridBase::Ptr> exportGrid(const Dag& dag, const VdbExportOptions& options) {
+// exportGrid() for a grid of `kind` (options.type is not read).
+Result<openvdb::GridBase::Ptr> exportGridOf(const Dag& dag, const VdbExportOptions& options,
+                                            detail::VdbTreeKind kind) {
   openvdb::initialize();
   if (Status s = checkStructure(dag); !s.isOk()) {
     return invalidArgument("cannot export a malformed scene: " + s.message());
@@ -255,30 +307,34 @@ Result<openvdb::GridBase::Ptr> exportGrid(const Dag& dag, const VdbExportOptions
       options.memoryLimit != 0 ? options.memoryLimit : detail::halfPhysicalMemory();
   // Counted once: the estimate, the levels of detail that would fit, the
   // leaves of the message and of the progress all come from it.
-  const std::vector<double> occurrences = occurrencesPerHeight(dag);
+  const std::vector<double> occurrences = detail::occurrencesPerHeight(dag);
   const double leaves =
       occurrences.empty() ? 0.0
                           : occurrences[static_cast<size_t>(std::min(dag.levels, 3 + options.lod))];
-  const double need = dag.empty() ? 0.0 : gridBytesOf(options.type, occurrences, options.lod);
+  const double need = dag.empty() ? 0.0 : gridBytesOf(kind, occurrences, options.lod);
   if (limit != 0 && need > double(limit)) {
     int fits = -1;
     for (int lod = options.lod + 1; lod <= dag.levels && fits < 0; ++lod) {
-      if (gridBytesOf(options.type, occurrences, lod) <= double(limit)) fits = lod;
+      if (gridBytesOf(kind, occurrences, lod) <= double(limit)) fits = lod;
     }
     char count[32];
     std::snprintf(count, sizeof(count), "%.4g", leaves);
     return outOfRange(
-        "cannot export: the OpenVDB grid would take about " + gib(need) + " (" + count +
-        " leaves of 8^3 voxels), more than the memory limit leaves for it, " + gib(double(limit)) +
+        "cannot export: the OpenVDB grid would take about " + detail::approxSizeText(need) + " (" +
+        count + " leaves of 8^3 voxels), more than the memory limit leaves for it, " +
+        detail::approxSizeText(double(limit)) +
         (fits >= 0 ? "; a coarser level of detail fits (--lod " + std::to_string(fits) + ")"
                    : std::string()));
   }
   openvdb::GridBase::Ptr grid;
   bool cancelled = false;
   try {
-    if (options.type == VdbGridType::kBool) {
+    if (kind == detail::VdbTreeKind::kBool) {
       grid = buildGrid<openvdb::BoolGrid>(*src, place.indexOrigin, uint64_t(leaves),
                                           options.progress, &cancelled);
+    } else if (kind == detail::VdbTreeKind::kFloat) {
+      grid = buildGrid<openvdb::FloatGrid>(*src, place.indexOrigin, uint64_t(leaves),
+                                           options.progress, &cancelled);
     } else {
       grid = buildGrid<openvdb::MaskGrid>(*src, place.indexOrigin, uint64_t(leaves),
                                           options.progress, &cancelled);
@@ -306,75 +362,19 @@ Result<openvdb::GridBase::Ptr> exportGrid(const Dag& dag, const VdbExportOptions
   } catch (const std::bad_alloc&) {
     return outOfMemory("building the OpenVDB grid");
   } catch (const std::exception& e) {
+    if (detail::isThreadStartFailure(e)) {
+      return outOfMemory("building the OpenVDB grid (" + detail::shortWhat(e) + ")");
+    }
     return internalError(std::string("building the OpenVDB grid failed: ") + detail::shortWhat(e));
   }
   return grid;
 }
 
-// An output stream buffer over a file descriptor that remembers the first
-// failed write, with its reason: OpenVDB does not check its stream, so what
-// the file is missing is learnt here, exactly. Seeks (OpenVDB goes back to
-// patch a grid's offsets) write out what is buffered first.
-class FdWriteBuffer : public std::streambuf {
- public:
-  FdWriteBuffer(int fd, std::string path) : fd_(fd), path_(std::move(path)), buffer_(1 << 20) {
-    setp(buffer_.data(), buffer_.data() + buffer_.size());
-  }
+}  // namespace
 
-  /// Writes out what is buffered: the first failure of all the writes.
-  Status finish() {
-    flushBuffer();
-    return status_;
-  }
-
- protected:
-  int_type overflow(int_type c) override {
-    if (!flushBuffer()) return traits_type::eof();
-    if (!traits_type::eq_int_type(c, traits_type::eof())) {
-      *pptr() = traits_type::to_char_type(c);
-      pbump(1);
-    }
-    return traits_type::not_eof(c);
-  }
-
-  int sync() override { return flushBuffer() ? 0 : -1; }
-
-  pos_type seekoff(off_type off, std::ios_base::seekdir dir,
-                   std::ios_base::openmode which) override {
-    if (!(which & std::ios_base::out) || !flushBuffer()) return pos_type(off_type(-1));
-    const off_type base = dir == std::ios_base::beg   ? 0
-                          : dir == std::ios_base::cur ? off_type(position_)
-                                                      : off_type(end_);
-    if (base + off < 0) return pos_type(off_type(-1));
-    position_ = uint64_t(base + off);
-    return pos_type(off_type(position_));
-  }
-
-  pos_type seekpos(pos_type pos, std::ios_base::openmode which) override {
-    return seekoff(off_type(pos), std::ios_base::beg, which);
-  }
-
- private:
-  bool flushBuffer() {
-    if (!status_.isOk()) return false;
-    const size_t n = size_t(pptr() - pbase());
-    if (n > 0) {
-      status_ = detail::writeAllBytesAt(fd_, reinterpret_cast<const uint8_t*>(pbase()), n,
-                                        position_, path_);
-      if (!status_.isOk()) return false;
-      position_ += n;
-      end_ = std::max(end_, position_);
-    }
-    setp(buffer_.data(), buffer_.data() + buffer_.size());
-    return true;
-  }
-
-  int fd_;
-  std::string path_;
-  std::vector<char> buffer_;
-  uint64_t position_ = 0, end_ = 0;
-  Status status_;
-};
+Result<openvdb::GridBase::Ptr> exportGrid(const Dag& dag, const VdbExportOptions& options) {
+  return exportGridOf(dag, options, kindOf(options.type));
+}
 
 // Writes a seekable OpenVDB file (with its table of grids, for delayed
 // loading: what io::File writes) to a stream of ours.
@@ -402,7 +402,7 @@ static std::string writeFailureReason(int fd) {
 
 double vdbExportBytes(const Dag& dag, VdbGridType type, int lod) {
   if (dag.empty() || lod < 0 || lod > dag.levels) return 0;
-  return gridBytesOf(type, occurrencesPerHeight(dag), lod);
+  return gridBytesOf(kindOf(type), detail::occurrencesPerHeight(dag), lod);
 }
 
 Status writeVdb(const std::string& path, const Dag& dag, const VdbExportOptions& options) {
@@ -413,7 +413,7 @@ Status writeVdb(const std::string& path, const Dag& dag, const VdbExportOptions&
     return cancelled(path + ": the OpenVDB export was cancelled");
 
   return detail::replaceFileAtomically(path, [&](int fd, const std::string& temp) -> Status {
-    FdWriteBuffer buffer(fd, path);
+    detail::FdWriteBuffer buffer(fd, path);
     try {
       openvdb::MetaMap fileMeta;
       fileMeta.insertMeta("creator",
@@ -426,6 +426,10 @@ Status writeVdb(const std::string& path, const Dag& dag, const VdbExportOptions&
       return Status(oom.code(), path + ": " + oom.message());
     } catch (const std::exception& e) {
       if (Status s = buffer.finish(); !s.isOk()) return s;
+      if (detail::isThreadStartFailure(e)) {
+        const Status oom = outOfMemory("writing the OpenVDB file (" + detail::shortWhat(e) + ")");
+        return Status(oom.code(), path + ": " + oom.message());
+      }
       return ioError(path + ": writing the OpenVDB file failed: " + detail::shortWhat(e));
     }
     LSVDAG_RETURN_IF_ERROR(buffer.finish());
@@ -442,3 +446,14 @@ Status writeVdb(const std::string& path, const Dag& dag, const VdbExportOptions&
 }
 
 }  // namespace lsvdag::io
+
+namespace lsvdag::detail {
+
+Result<openvdb::FloatGrid::Ptr> exportFloatGrid(const Dag& dag,
+                                                const io::VdbExportOptions& options) {
+  LSVDAG_ASSIGN_OR_RETURN(openvdb::GridBase::Ptr grid,
+                          io::exportGridOf(dag, options, VdbTreeKind::kFloat));
+  return openvdb::gridPtrCast<openvdb::FloatGrid>(grid);
+}
+
+}  // namespace lsvdag::detail
