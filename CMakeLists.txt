@@ -17,6 +17,8 @@ set(LSVDAG_DATA_DIR "" CACHE PATH
     "Benchmark data folder (tests/benchmarks/SOURCES.md); the tests that read it skip without it")
 option(LSVDAG_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(LSVDAG_BUILD_FUZZERS "Build the libFuzzer targets in tests/fuzz (clang; instruments everything)" OFF)
+set(LSVDAG_BUILD_PYTHON AUTO CACHE STRING
+    "Build the Python module (python/): ON, OFF, or AUTO (when pybind11 and Python 3 with numpy are found)")
 
 include(GNUInstallDirs)
 
@@ -55,4 +57,28 @@ if(LSVDAG_BUILD_TESTS)
 endif()
 if(LSVDAG_BUILD_FUZZERS)
   add_subdirectory(tests/fuzz)
+endif()
+
+# The Python module needs the apps' conversion code, and no sanitizer (the
+# interpreter is not instrumented).
+if(LSVDAG_BUILD_APPS AND LSVDAG_BUILD_IO AND NOT LSVDAG_BUILD_PYTHON STREQUAL "OFF"
+   AND NOT LSVDAG_SANITIZE AND NOT LSVDAG_BUILD_FUZZERS)
+  # Debian's interpreter (/usr/bin/python3) sees Debian's numpy and pytest.
+  if(NOT Python3_EXECUTABLE AND EXISTS /usr/bin/python3)
+    set(Python3_EXECUTABLE /usr/bin/python3)
+  endif()
+  if(LSVDAG_BUILD_PYTHON STREQUAL "ON")
+    find_package(Python3 REQUIRED COMPONENTS Interpreter Development.Module NumPy)
+    find_package(pybind11 CONFIG REQUIRED)
+  else()
+    find_package(Python3 COMPONENTS Interpreter Development.Module NumPy)
+    if(Python3_FOUND)
+      find_package(pybind11 CONFIG)
+    endif()
+  endif()
+  if(Python3_FOUND AND pybind11_FOUND)
+    add_subdirectory(python)
+  else()
+    message(STATUS "Python module not built: pybind11 or Python 3 with numpy not found")
+  endif()
 endif()

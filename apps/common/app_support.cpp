@@ -13,6 +13,7 @@
 #include <cstring>
 #include <filesystem>
 #include <iostream>
+#include <utility>
 
 #include "CLI/CLI.hpp"
 #include "core/file_io.h"
@@ -236,6 +237,13 @@ ProgressBar::ProgressBar(bool enabled)
   installInterruptHandlers();
 }
 
+ProgressBar::ProgressBar(ProgressCallback forward)
+    : enabled_(false),
+      forward_(std::move(forward)),
+      start_(std::chrono::steady_clock::now()),
+      last_(),
+      phaseStart_(start_) {}
+
 ProgressBar::~ProgressBar() {
   {
     std::lock_guard<std::mutex> lock(mutex_);
@@ -257,6 +265,7 @@ void ProgressBar::tick() {
 }
 
 ProgressCallback ProgressBar::callback() {
+  if (forward_) return forward_;
   return [this](const Progress& p) {
     update(p);
     return !interrupted();
@@ -264,6 +273,10 @@ ProgressCallback ProgressBar::callback() {
 }
 
 void ProgressBar::update(const Progress& p) {
+  if (forward_) {
+    forward_(p);  // a phase's start: cancellation is seen at its next report
+    return;
+  }
   if (!enabled_) return;
   std::lock_guard<std::mutex> lock(mutex_);
   if (!ticker_.joinable()) ticker_ = std::thread([this] { tick(); });

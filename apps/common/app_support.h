@@ -112,6 +112,10 @@ std::string formatDuration(double seconds);
 class ProgressBar {
  public:
   explicit ProgressBar(bool enabled);
+  /// Draws nothing and installs no signal handler: each progress report goes
+  /// to `forward`, whose false cancels the work (for callers such as the
+  /// Python module, which handle Ctrl-C themselves).
+  explicit ProgressBar(ProgressCallback forward);
   ~ProgressBar();
   ProgressBar(const ProgressBar&) = delete;
   ProgressBar& operator=(const ProgressBar&) = delete;
@@ -131,6 +135,7 @@ class ProgressBar {
   bool stop_ = false;
   Progress lastProgress_;
   bool enabled_;
+  ProgressCallback forward_;
   bool drawn_ = false;
   std::chrono::steady_clock::time_point start_, last_;
   std::chrono::steady_clock::time_point phaseStart_;  // start of the current phase

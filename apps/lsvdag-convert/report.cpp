@@ -39,7 +39,7 @@ void writeLossyJson(app::JsonWriter& j, const LossyStats& r) {
 
 }  // namespace
 
-Status writeStatsJson(const Options& o, const Run& r) {
+std::string statsJson(const Options& o, const Run& r) {
   const bool built = o.inFormat == io::SceneFormat::kMesh || o.inFormat == io::SceneFormat::kVdb;
   const Run::Written& w = r.written;
   app::JsonWriter j;
@@ -69,7 +69,11 @@ Status writeStatsJson(const Options& o, const Run& r) {
   j.endObject();
   if (r.lossy) writeLossyJson(j, *r.lossy);
   j.endObject();
-  return app::writeTextFile(o.statsPath, j.str() + "\n");
+  return j.str();
+}
+
+Status writeStatsJson(const Options& o, const Run& r) {
+  return app::writeTextFile(o.statsPath, statsJson(o, r) + "\n");
 }
 
 void printSummary(const Options& o, const Run& r) {

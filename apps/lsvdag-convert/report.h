@@ -2,11 +2,17 @@
 // statistics of --stats-json.
 #pragma once
 
+#include <string>
+
 #include "cli.h"
 #include "lsvdag/status.h"
 #include "pipeline.h"
 
 namespace lsvdag::convert {
+
+/// The statistics as one JSON object: counts, sizes, timings and, after the
+/// lossy pass, its statistics per height.
+std::string statsJson(const Options& o, const Run& r);
 
 /// Writes o.statsPath (atomically): counts, sizes, timings and, after the
 /// lossy pass, its statistics per height. kIoError naming the file.
