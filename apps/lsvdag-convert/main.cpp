@@ -1,9 +1,7 @@
 // lsvdag-convert: meshes, OpenVDB grids and the paper tool's .svdag files to
 // .lsvdag, and .lsvdag back to .vdb and .svdag. The command line is cli.cpp,
 // the conversion pipeline.cpp, the summary and --stats-json report.cpp.
-#include <filesystem>
 #include <iostream>
-#include <system_error>
 
 #include "app_support.h"
 #include "cli.h"
@@ -20,15 +18,8 @@ static int mainBody(int argc, char** argv) {
   std::string usage;
   Result<convert::Run> r = convert::run(o, bar, &usage);
   if (!r) return usage.empty() ? app::fail(program, r.status()) : app::usage(program, usage);
-  if (!o.statsPath.empty()) {
-    // All outputs or none: without its statistics the output is removed too.
-    if (Status s = convert::writeStatsJson(o, *r); !s.isOk()) {
-      std::error_code ec;
-      std::filesystem::remove(o.output, ec);
-      return app::fail(
-          program, Status(s.code(), s.message() + " (so '" + o.output + "' was not kept either)"));
-    }
-  }
+  if (Status s = convert::writeStatsJsonOrDropOutput(o, *r); !s.isOk())
+    return app::fail(program, s);
   if (!o.quiet) convert::printSummary(o, *r);
   // A limit the run could not hold is said, with the figure that would hold.
   const uint64_t peak = app::peakResidentBytes();

@@ -76,6 +76,15 @@ Status writeStatsJson(const Options& o, const Run& r) {
   return app::writeTextFile(o.statsPath, statsJson(o, r) + "\n");
 }
 
+Status writeStatsJsonOrDropOutput(const Options& o, const Run& r) {
+  if (o.statsPath.empty()) return Status::ok();
+  Status s = writeStatsJson(o, r);
+  if (s.isOk()) return s;
+  std::error_code ec;
+  std::filesystem::remove(o.output, ec);
+  return Status(s.code(), s.message() + " (so '" + o.output + "' was not kept either)");
+}
+
 void printSummary(const Options& o, const Run& r) {
   const Run::Written& w = r.written;
   const std::string lodNote =

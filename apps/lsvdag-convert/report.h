@@ -18,6 +18,10 @@ std::string statsJson(const Options& o, const Run& r);
 /// lossy pass, its statistics per height. kIoError naming the file.
 Status writeStatsJson(const Options& o, const Run& r);
 
+/// With o.statsPath: writes it, and when that fails removes o.output too
+/// (all outputs or none), the status saying so. OK without o.statsPath.
+Status writeStatsJsonOrDropOutput(const Options& o, const Run& r);
+
 /// The one-line summary (and a line on the lossy pass) on stdout.
 void printSummary(const Options& o, const Run& r);
 

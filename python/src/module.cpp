@@ -26,6 +26,7 @@
 #include "app_support.h"
 #include "cli.h"
 #include "info_report.h"
+#include "input_options.h"
 #include "lsvdag/build.h"
 #include "lsvdag/dag.h"
 #include "lsvdag/diff.h"
@@ -351,9 +352,7 @@ io::Scene readAnyScene(const std::string& path, int levels, int threads, py::obj
 }
 
 View openView(const std::string& path, int lod, int levels, int threads, py::object progress) {
-  const io::SceneFormat format = io::sceneFormatOf(path);
-  const bool built = format != io::SceneFormat::kLsvdag && format != io::SceneFormat::kUnknown;
-  if (!built) {
+  if (!app::builtInMemory(path)) {
     Result<DagView> v = invalidInput("not read");
     {
       py::gil_scoped_release release;
@@ -486,21 +485,13 @@ std::string convertArgs(const std::vector<std::string>& args, py::object progres
   }
   if (!usage.empty()) throw py::value_error("lsvdag-convert: " + usage);
   guard.check(r.status());
-  if (!o.statsPath.empty()) {
-    if (Status s = convert::writeStatsJson(o, *r); !s.isOk()) {
-      std::error_code ec;
-      std::filesystem::remove(o.output, ec);
-      raise(Status(s.code(), s.message() + " (so '" + o.output + "' was not kept either)"));
-    }
-  }
+  if (Status s = convert::writeStatsJsonOrDropOutput(o, *r); !s.isOk()) raise(s);
   return convert::statsJson(o, *r);
 }
 
 // lsvdag-info --json for `path`.
 std::string infoJson(const std::string& path, int levels, int threads, py::object progress) {
-  const io::SceneFormat format = io::sceneFormatOf(path);
-  const bool built = format != io::SceneFormat::kLsvdag && format != io::SceneFormat::kUnknown;
-  if (!built) {
+  if (!app::builtInMemory(path)) {
     Result<FileContents> file = invalidInput("not read");
     {
       py::gil_scoped_release release;
@@ -514,9 +505,8 @@ std::string infoJson(const std::string& path, int levels, int threads, py::objec
 }
 
 Dag loadDag(const std::string& path, int levels, int threads) {
-  const io::SceneFormat format = io::sceneFormatOf(path);
-  const bool built = format != io::SceneFormat::kLsvdag && format != io::SceneFormat::kUnknown;
-  if (built) return std::move(readAnyScene(path, levels, threads, py::none()).dag);
+  if (app::builtInMemory(path))
+    return std::move(readAnyScene(path, levels, threads, py::none()).dag);
   Result<FileContents> file = invalidInput("not read");
   {
     py::gil_scoped_release release;
