@@ -6,13 +6,16 @@
 
 #include <algorithm>
 #include <cstdint>
+#include <exception>
 #include <ios>
+#include <new>
 #include <streambuf>
 #include <string>
 #include <utility>
 #include <vector>
 
 #include "core/file_io.h"
+#include "io/vdb/vdb_util.h"
 #include "lsvdag/status.h"
 
 namespace lsvdag::detail {
@@ -81,5 +84,23 @@ class FdWriteBuffer : public std::streambuf {
   uint64_t position_ = 0, end_ = 0;
   Status status_;
 };
+
+/// The error of an export whose writer (`what`: "the OpenVDB file") threw `e`
+/// while writing `path` through `buffer`: out of memory for a failed
+/// allocation or a thread that could not start, else the buffer's first failed
+/// write, else the exception's own text.
+inline Status writerThrew(const std::string& path, const std::string& what, FdWriteBuffer& buffer,
+                          const std::exception& e) {
+  if (dynamic_cast<const std::bad_alloc*>(&e) != nullptr) {
+    const Status oom = outOfMemory("writing " + what);
+    return Status(oom.code(), path + ": " + oom.message());
+  }
+  if (Status s = buffer.finish(); !s.isOk()) return s;
+  if (isThreadStartFailure(e)) {
+    const Status oom = outOfMemory("writing " + what + " (" + shortWhat(e) + ")");
+    return Status(oom.code(), path + ": " + oom.message());
+  }
+  return ioError(path + ": writing " + what + " failed: " + shortWhat(e));
+}
 
 }  // namespace lsvdag::detail

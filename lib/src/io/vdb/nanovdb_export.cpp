@@ -249,15 +249,8 @@ Status writeNanoVdb(const std::string& path, const Dag& dag, const NanoVdbExport
       expected = segment.memUsage() + handle.size();
       std::ostream os(&buffer);
       nanovdb::io::writeGrid(os, handle, nanovdb::io::Codec::NONE);
-    } catch (const std::bad_alloc&) {
-      return withPath(path, outOfMemory("writing the NanoVDB file"));
     } catch (const std::exception& e) {
-      if (Status s = buffer.finish(); !s.isOk()) return s;
-      if (detail::isThreadStartFailure(e)) {
-        return withPath(path,
-                        outOfMemory("writing the NanoVDB file (" + detail::shortWhat(e) + ")"));
-      }
-      return ioError(path + ": writing the NanoVDB file failed: " + detail::shortWhat(e));
+      return detail::writerThrew(path, "the NanoVDB file", buffer, e);
     }
     LSVDAG_RETURN_IF_ERROR(buffer.finish());
     // Every write succeeded; the file must also have the size NanoVDB meant.

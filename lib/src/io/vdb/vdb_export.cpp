@@ -421,16 +421,8 @@ Status writeVdb(const std::string& path, const Dag& dag, const VdbExportOptions&
       openvdb::GridCPtrVec grids{*grid};
       std::ostream os(&buffer);
       StreamArchive().writeSeekable(os, grids, fileMeta);
-    } catch (const std::bad_alloc&) {
-      const Status oom = outOfMemory("writing the OpenVDB file");
-      return Status(oom.code(), path + ": " + oom.message());
     } catch (const std::exception& e) {
-      if (Status s = buffer.finish(); !s.isOk()) return s;
-      if (detail::isThreadStartFailure(e)) {
-        const Status oom = outOfMemory("writing the OpenVDB file (" + detail::shortWhat(e) + ")");
-        return Status(oom.code(), path + ": " + oom.message());
-      }
-      return ioError(path + ": writing the OpenVDB file failed: " + detail::shortWhat(e));
+      return detail::writerThrew(path, "the OpenVDB file", buffer, e);
     }
     LSVDAG_RETURN_IF_ERROR(buffer.finish());
     // Every write succeeded; the structural check still guards against an
