@@ -300,3 +300,39 @@ def test_the_type_stubs_cover_the_api():
         assert public == members[cls], cls
     for name in top - {"Error", "Hits", "__version__", "MAX_LEVELS"}:
         assert callable(getattr(lsvdag, name)), name
+
+
+def test_every_bad_argument_is_a_clear_error_and_writes_nothing(tmp_path, knot):
+    v = lsvdag.open(knot)
+    with pytest.raises(ValueError, match="3-D array, not 2-D"):
+        lsvdag.from_dense(np.zeros((4, 4), bool))
+    with pytest.raises(ValueError, match="needs 21 levels, more than 20"):
+        # A broadcast view: the shape alone, no memory.
+        lsvdag.from_dense(np.broadcast_to(np.zeros(1, bool), ((1 << 20) + 1, 1, 1)))
+    with pytest.raises(ValueError, match="origin must be three numbers"):
+        lsvdag.from_voxels([[0, 0, 0]], 4, origin=(0.0, 0.0))
+    with pytest.raises(lsvdag.Error, match="levels 0 outside"):
+        lsvdag.from_voxels([[0, 0, 0]], 0)
+    with pytest.raises(ValueError, match="up must be x, y or z"):
+        lsvdag.camera_rays(v, (0, 0, 1), (0, 0, 0), 4, 4, up="w")
+    with pytest.raises(ValueError, match="chunk must be at least 1"):
+        next(v.iter_voxels(chunk=0))
+    with pytest.raises(ValueError, match="same number of rows"):
+        v.cast_rays(np.zeros((4, 3)), np.ones((2, 3)))
+    with pytest.raises(TypeError, match="two paths or two Scenes"):
+        lsvdag.diff(knot, lsvdag.from_voxels([[0, 0, 0]], 8))
+    s = lsvdag.from_voxels([[1, 2, 3]], 4)
+    with pytest.raises(lsvdag.Error, match="unknown encoding 'zip'") as e:
+        s.save(tmp_path / "a.lsvdag", encoding="zip")
+    assert e.value.code == "invalid_argument"
+    kept = tmp_path / "kept.lsvdag"
+    kept.write_bytes(b"keep me")
+    with pytest.raises(lsvdag.Error, match="exists; it is kept. Give force=True"):
+        s.save(kept)
+    assert kept.read_bytes() == b"keep me"
+    s.save(kept, force=True)
+    assert lsvdag.open(kept).voxel_count == 1
+    with pytest.raises(lsvdag.Error) as e:
+        s.save(tmp_path / "no-such-folder" / "a.lsvdag")
+    assert e.value.code == "io_error"
+    assert sorted(os.listdir(tmp_path)) == ["kept.lsvdag"]
