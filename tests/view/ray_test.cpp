@@ -202,3 +202,138 @@ TEST(ViewRays, CastRaysEqualsCastRayOnAnyThreadCount) {
 
 }  // namespace
 }  // namespace lsvdag
+
+namespace lsvdag {
+namespace {
+
+// A cone of constant width w (no spread) stops the walk at the cells of
+// height floor(log2 w): the hit is castRay's at that lod, field for field,
+// and RayHit::lod says so.
+TEST(ViewRayCones, AConstantWidthIsALevelOfDetail) {
+  const ViewScene scene = testing::randomViewScene(31, 7);
+  Result<DagView> view = DagView::fromDag(scene.dag);
+  ASSERT_TRUE(view);
+  Rng rng(4);
+  const std::vector<Ray> rays = testing::randomRays(rng, scene, 3000);
+  for (int k = 0; k <= 7; ++k) {
+    size_t hits = 0;
+    for (Ray r : rays) {
+      const RayHit plain = view->castRay(r, k);
+      r.coneWidth = std::ldexp(1.0, k) * 1.5;  // 2^k <= w < 2^(k+1)
+      const RayHit coned = view->castRay(r);
+      ASSERT_EQ(coned.hit, plain.hit) << "lod " << k;
+      hits += plain.hit;
+      if (!plain.hit) continue;
+      EXPECT_EQ(coned.lod, k);
+      EXPECT_EQ(plain.lod, k);
+      EXPECT_EQ(coned.cell, plain.cell);
+      EXPECT_EQ(coned.normal, plain.normal);
+      EXPECT_EQ(coned.t, plain.t);
+    }
+    EXPECT_GT(hits, 0u);
+  }
+}
+
+// A spreading cone: each hit is a solid cell of its lod, no finer than the
+// cast's, no larger than the cone where the ray enters it, and the cell's
+// children would have fitted the cone too only when it is the cast's lod.
+TEST(ViewRayCones, ASpreadingConeStopsAtTheFirstCellThatFits) {
+  const ViewScene scene = testing::randomViewScene(12, 8);
+  Result<DagView> view = DagView::fromDag(scene.dag);
+  ASSERT_TRUE(view);
+  Rng rng(6);
+  std::vector<Ray> rays = testing::randomRays(rng, scene, 4000);
+  size_t coarser = 0, hits = 0;
+  for (Ray& r : rays) {
+    const double length =
+        std::sqrt(r.direction[0] * r.direction[0] + r.direction[1] * r.direction[1] +
+                  r.direction[2] * r.direction[2]);
+    r.coneSpread = length * rng.uniform(1e-3, 0.1);
+    for (int lod : {0, 2}) {
+      const RayHit h = view->castRay(r, lod);
+      if (!h.hit) continue;
+      ++hits;
+      ASSERT_GE(h.lod, lod);
+      coarser += h.lod > lod;
+      const double reach = r.coneSpread * std::max(h.t, r.tMin);
+      if (h.lod > lod) {
+        EXPECT_LE(std::ldexp(1.0, h.lod), reach);
+      }
+      EXPECT_TRUE(
+          view->contains(h.cell[0] << h.lod, h.cell[1] << h.lod, h.cell[2] << h.lod, h.lod));
+      // Never past the first hit of the cast without a cone at the hit's lod.
+      Ray plain = r;
+      plain.coneSpread = 0;
+      const RayHit at = view->castRay(plain, h.lod);
+      ASSERT_TRUE(at.hit);
+      EXPECT_LE(at.t, h.t);
+    }
+  }
+  EXPECT_GT(hits, 1000u);
+  EXPECT_GT(coarser, 100u);
+}
+
+// Shadows: RayHit::shadowed is the hit of shadowRay() at the hit's lod; a
+// floor under a roof is in shadow, the floor beside it is lit; hits without
+// a normal (rays starting inside) are never shadowed.
+TEST(ViewRayShadows, ShadowedIsTheShadowRaysHit) {
+  std::vector<testing::Voxel> v;
+  for (uint32_t x = 0; x < 32; ++x)
+    for (uint32_t z = 0; z < 32; ++z) v.push_back({x, 0, z});  // floor
+  for (uint32_t x = 8; x < 16; ++x)
+    for (uint32_t z = 8; z < 16; ++z) v.push_back({x, 10, z});  // roof
+  Dag dag = testing::buildFromVoxels(5, v);
+  Result<DagView> view = DagView::fromDag(dag);
+  ASSERT_TRUE(view);
+  // Straight down onto the floor under the roof's edge and beside it.
+  RayCastOptions o;
+  o.shadows = true;
+  o.toLight = {0, 1, 0};
+  std::vector<Ray> rays;
+  for (double x : {4.5, 12.5, 20.5}) {
+    Ray r;
+    r.origin = {x, 5.5, 12.5};  // between floor and roof
+    r.direction = {0, -1, 0};
+    rays.push_back(r);
+  }
+  std::vector<RayHit> hits(rays.size());
+  view->castRays(rays.data(), rays.size(), hits.data(), o);
+  for (const RayHit& h : hits) ASSERT_TRUE(h.hit);
+  EXPECT_FALSE(hits[0].shadowed);
+  EXPECT_TRUE(hits[1].shadowed);
+  EXPECT_FALSE(hits[2].shadowed);
+  const Ray s = shadowRay(rays[1], hits[1], o.toLight);
+  EXPECT_EQ(s.origin[1], 1.0 + std::ldexp(1.0, -8));  // off the floor's top face
+  EXPECT_EQ(s.origin[0], 12.5);
+  // Random rays at several lods: shadowed == the shadow ray's hit.
+  const ViewScene scene = testing::randomViewScene(77, 6);
+  Result<DagView> random = DagView::fromDag(scene.dag);
+  ASSERT_TRUE(random);
+  Rng rng(8);
+  const std::vector<Ray> many = testing::randomRays(rng, scene, 2000);
+  std::vector<RayHit> got(many.size());
+  size_t shadowed = 0, lit = 0;
+  for (int lod : {0, 1, 3}) {
+    o.lod = lod;
+    o.toLight = {0.4, 1.0, -0.3};
+    random->castRays(many.data(), many.size(), got.data(), o);
+    for (size_t i = 0; i < many.size(); ++i) {
+      const RayHit plain = random->castRay(many[i], lod);
+      ASSERT_EQ(got[i].hit, plain.hit);
+      if (!plain.hit) continue;
+      if (plain.normal == std::array<int, 3>{0, 0, 0}) {
+        EXPECT_FALSE(got[i].shadowed);
+        continue;
+      }
+      const bool want = random->castRay(shadowRay(many[i], plain, o.toLight), plain.lod).hit;
+      EXPECT_EQ(got[i].shadowed, want);
+      shadowed += want;
+      lit += !want;
+    }
+  }
+  EXPECT_GT(shadowed, 100u);
+  EXPECT_GT(lit, 100u);
+}
+
+}  // namespace
+}  // namespace lsvdag

@@ -21,6 +21,7 @@
 
 #include "lsvdag/api.h"
 #include "lsvdag/dag.h"
+#include "lsvdag/encoding.h"
 #include "lsvdag/status.h"
 
 namespace lsvdag {
@@ -29,11 +30,25 @@ namespace lsvdag {
 /// [tMin, tMax]. Voxel (i, j, k) is the unit cube [i, i+1) x [j, j+1) x
 /// [k, k+1); the scene is [0, 2^levels)^3. The direction need not be unit
 /// length but must not be zero.
+///
+/// A ray may also carry a cone, for a level of detail per ray (the footprint
+/// of a pixel grows with distance): the walk takes a cube of side s voxels
+/// that the ray enters at t (t >= tMin) as a solid cell, and does not descend
+/// into it, when s <= coneWidth + coneSpread * t; never finer than the cast's
+/// lod. RayHit::lod says where it stopped. Both 0 (the default): the cast's
+/// lod everywhere. For a pinhole camera coneSpread is the pixel's angle times
+/// |direction| and coneWidth 0; for parallel rays coneWidth is the pixel's
+/// width in voxels.
+///
+/// The layout (ten doubles, 80 bytes) is the one the GPU traversal reads
+/// (docs/gpu.md): arrays of Ray can be uploaded as they are.
 struct Ray {
   std::array<double, 3> origin{0, 0, 0};
   std::array<double, 3> direction{0, 0, 1};
   double tMin = 0.0;
   double tMax = 1e300;
+  double coneWidth = 0.0;
+  double coneSpread = 0.0;
 };
 
 /// No node: what RayHit::node and DagView::nodeAt() say when there is none.
@@ -44,8 +59,11 @@ struct RayHit {
   bool hit = false;
   /// Ray parameter where the ray enters the cell (tMin when it starts inside).
   double t = 0.0;
-  /// The cell, in cells of the level of detail (voxels at lod 0): the cell
-  /// covers voxels [cell * 2^lod, (cell + 1) * 2^lod) on each axis.
+  /// The level of detail of the cell: the cast's, or a coarser one where the
+  /// ray's cone (Ray::coneWidth, Ray::coneSpread) stopped the walk.
+  int lod = 0;
+  /// The cell, in cells of its level of detail `lod` (voxels at lod 0): the
+  /// cell covers voxels [cell * 2^lod, (cell + 1) * 2^lod) on each axis.
   std::array<uint32_t, 3> cell{0, 0, 0};
   /// Outward normal of the face the ray entered through: one axis, +1 or -1;
   /// all zero when the ray starts inside the cell.
@@ -55,6 +73,10 @@ struct RayHit {
   /// names it; kNoNode without a hit, without the option or for a g the view
   /// does not serve.
   uint64_t node = kNoNode;
+  /// With RayCastOptions::shadows: the shadow ray of this hit (shadowRay())
+  /// met a solid cell, so the hit point does not see the light. False
+  /// without a hit, without the option, or for a hit without a normal.
+  bool shadowed = false;
   /// The ray met a node that no valid file holds (an interior node without
   /// children, a leaf without voxels, a reference out of range) and stopped
   /// there: `hit` is false and the scene's node data is damaged
@@ -97,8 +119,47 @@ struct RayCastOptions {
   /// Threads to cast on; 0 (or less): all cores.
   int threads = 0;
   /// Height g of the node each hit names in RayHit::node (see there); -1
-  /// (or any value below lod): none. Costs one descent from the root per hit.
+  /// (or any value below lod): none. Costs one descent from the root per hit
+  /// (none for a hit whose cell is coarser than height g: a cone stopped it).
   int nodeHeight = -1;
+  /// Casts one shadow ray per hit, shadowRay(ray, hit, toLight), at the hit's
+  /// lod, and sets RayHit::shadowed when it meets a solid cell.
+  bool shadows = false;
+  /// The direction towards the light (a directional light), in voxel
+  /// coordinates (the same as in world coordinates: the grid transform is a
+  /// scale and a shift); need not be unit length, must not be zero.
+  std::array<double, 3> toLight{0, 1, 0};
+};
+
+/// The shadow ray of `hit` (a hit of `ray` with a non-zero normal): from the
+/// hit point p = origin + t * direction, moved off the entered face by
+/// 2^(lod - 8) voxels along the normal (outside the hit cell, in the empty
+/// cell the ray came through), towards `toLight`, t in [0, 1e300], no cone.
+/// The GPU traversal computes the same ray with the same operations.
+LSVDAG_API Ray shadowRay(const Ray& ray, const RayHit& hit, const std::array<double, 3>& toLight);
+
+/// The node words a view of a file serves from, as an engine uploads them
+/// to a GPU unchanged (docs/gpu.md): the NODE section (the svdag encoding)
+/// or the XNOD section (the compact ones) from its first byte, with the rows
+/// of its level table (LVLS or XLVL) for the heights served, and for the
+/// cross-level encodings the XCRL section. Valid while the view lives.
+struct NodeSection {
+  NodeEncoding encoding = NodeEncoding::kSvdag;
+  int levels = 0;
+  /// The finest lod the view serves: heights below max(finestLod + 1, 2)
+  /// are not in `bytes`.
+  int finestLod = 0;
+  uint64_t voxels = 0;
+  /// The section's bytes (mapped, decoded from zstd or owned), `size` of them:
+  /// the heights levels down to max(finestLod + 1, 2).
+  const uint8_t* bytes = nullptr;
+  uint64_t size = 0;
+  /// Rows of the heights served, top-down (rows[0] is the root's); word
+  /// offsets and counts in 32-bit words from the start of `bytes`.
+  std::vector<LevelInfo> rows;
+  /// The XCRL section (kCompactCross, kSymmetricCross), else null and 0.
+  const uint8_t* cross = nullptr;
+  uint64_t crossSize = 0;
 };
 
 /// A read-only scene. Levels of detail: at lod H (0 <= H <= levels) the
@@ -148,6 +209,10 @@ class LSVDAG_API DagView {
   uint64_t nodeBytes() const;
   /// Whether the node words are mapped from the file rather than copied.
   bool mapped() const;
+  /// The node section the view serves from (see NodeSection). Fails with
+  /// kInvalidArgument for a view of a Dag (fromDag()), which holds no
+  /// encoded words: encode it (encodeFile()) and use fromEncoded().
+  Result<NodeSection> nodeSection() const;
 
   /// Whether the cell at `lod` holding voxel (x, y, z) is solid; false
   /// outside the scene. In every query a lod below finestLod() counts as

@@ -81,6 +81,7 @@ Status FileNodes::init(const uint8_t* data, size_t size, const std::string& name
                          " outside the NODE section");
     }
     if (lv.height < lowest) continue;
+    rows.push_back(lv);
     nodes.begin[static_cast<size_t>(lv.height)] = lv.wordOffset;
     nodes.end[static_cast<size_t>(lv.height)] = lv.wordOffset + lv.wordCount;
     served = std::max(served, lv.wordOffset + lv.wordCount);
@@ -125,6 +126,8 @@ Status FileNodes::init(const uint8_t* data, size_t size, const std::string& name
       LSVDAG_RETURN_IF_ERROR(compact::checkCross(
           bytes, x->rawLength, levels, [](uint64_t b) { return "at byte " + std::to_string(b); },
           &compactNodes.cross));
+      crossBytes = bytes;
+      crossSize = x->rawLength;
     }
   }
   return Status::ok();

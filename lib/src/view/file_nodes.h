@@ -47,6 +47,11 @@ struct FileNodes {
   // The same for a compact encoding (XNOD), with each height's parameters.
   NodeEncoding encoding = NodeEncoding::kSvdag;
   compact::NodeBytes compactNodes;
+  // The level table's rows of the heights served, top-down, and the XCRL
+  // bytes (null without): what DagView::nodeSection() hands out.
+  std::vector<LevelInfo> rows;
+  const uint8_t* crossBytes = nullptr;
+  uint64_t crossSize = 0;
 };
 
 }  // namespace lsvdag::detail

@@ -412,9 +412,11 @@ constexpr int kStackSize = 8 * (kMaxLevels + 2);
 
 }  // namespace ray
 
-/// The first solid cell at lod H (finest lod <= H <= levels) along `r`: a
-/// stack-based front-to-back walk, children sorted by entry t, down to 2×2×2
-/// blocks and voxels inside the leaf words.
+/// The first solid cell at lod H (finest lod <= H <= levels) along `r`, or
+/// at a coarser lod where the ray's cone stops it: a stack-based
+/// front-to-back walk, children sorted by entry t, down to 2×2×2 blocks and
+/// voxels inside the leaf words. The GPU traversal (shaders/lsvdag_ray.glsl)
+/// is this walk with the same operations in the same order.
 template <class Cursor>
 RayHit castRay(const Cursor& cur, SceneShape scene, const Ray& r, int H) {
   using ray::Candidate;
@@ -472,11 +474,23 @@ RayHit castRay(const Cursor& cur, SceneShape scene, const Ray& r, int H) {
          static_cast<uint8_t>(root.transform.index()));
   }
 
+  // The ray's cone (Ray::coneWidth, coneSpread): a cube of side 2^h entered
+  // at t >= tMin is a solid cell when 2^h <= coneWidth + coneSpread * t.
+  const bool cone = r.coneWidth != 0.0 || r.coneSpread != 0.0;
+  auto coneStops = [&](const Item& it) {
+    if (it.height == scene.levels && scene.voxels == 0) return false;
+    const double from = it.enter < tMin ? tMin : it.enter;
+    const double reach = r.coneWidth + r.coneSpread * from;
+    return static_cast<double>(uint64_t{1} << it.height) <= reach;
+  };
+
   while (top > 0) {
     Item it = stack[--top];
-    if (it.height == H) {
+    if (it.height == H || (cone && coneStops(it))) {
+      const int lod = it.height;
       result.hit = true;
-      result.cell = {it.x >> H, it.y >> H, it.z >> H};
+      result.lod = lod;
+      result.cell = {it.x >> lod, it.y >> lod, it.z >> lod};
       if (it.enter < tMin || it.enter == -kInf) {
         result.t = tMin;
       } else {

@@ -223,6 +223,41 @@ RayHit DagView::castRay(const Ray& ray, int lod) const {
       [&](const auto& cursor) { return detail::castRay(cursor, v.shape(), ray, v.clampLod(lod)); });
 }
 
+Result<NodeSection> DagView::nodeSection() const {
+  const Impl& v = *impl_;
+  if (v.dag) {
+    return invalidArgument(
+        "DagView::nodeSection: a view of a Dag holds no encoded node words; encode the Dag "
+        "(encodeFile) and open it with DagView::fromEncoded");
+  }
+  NodeSection s;
+  s.encoding = v.file.encoding;
+  s.levels = v.levels;
+  s.finestLod = v.finestLod;
+  s.voxels = v.voxels;
+  s.bytes = v.file.nodes.words;
+  s.size = v.file.wordCount * 4;
+  s.rows = v.file.rows;
+  s.cross = v.file.crossBytes;
+  s.crossSize = v.file.crossSize;
+  return s;
+}
+
+Ray shadowRay(const Ray& ray, const RayHit& hit, const std::array<double, 3>& toLight) {
+  Ray s;
+  // 2^(lod - 8) voxels off the face: exact in binary, the same on every device.
+  const double offset = std::ldexp(1.0, hit.lod - 8);
+  for (size_t a = 0; a < 3; ++a) {
+    const double along = hit.t * ray.direction[a];
+    s.origin[a] = ray.origin[a] + along;
+    if (hit.normal[a] != 0) s.origin[a] += hit.normal[a] > 0 ? offset : -offset;
+  }
+  s.direction = toLight;
+  s.tMin = 0.0;
+  s.tMax = 1e300;
+  return s;
+}
+
 void DagView::castRays(const Ray* rays, size_t count, RayHit* hits,
                        const RayCastOptions& options) const {
   const Impl& v = *impl_;
@@ -231,17 +266,29 @@ void DagView::castRays(const Ray* rays, size_t count, RayHit* hits,
   const int g = options.nodeHeight;
   const bool nodes = g >= H && g >= std::max(kLeafHeight, v.finestLod + 1) && g <= v.levels;
   auto nodeOf = [&](const auto& cursor, const RayHit& hit) {
-    return detail::nodeAtHeight(cursor, v.levels, hit.cell[0] << H, hit.cell[1] << H,
-                                hit.cell[2] << H, g);
+    return detail::nodeAtHeight(cursor, v.levels, hit.cell[0] << hit.lod, hit.cell[1] << hit.lod,
+                                hit.cell[2] << hit.lod, g);
   };
   v.withCursor([&](const auto& cursor) {
-    detail::parallelBlocks(count, 256, detail::resolveThreads(options.threads),
-                           [&](size_t b, size_t e) {
-                             for (size_t i = b; i < e; ++i) {
-                               hits[i] = detail::castRay(cursor, v.shape(), rays[i], H);
-                               if (hits[i].hit && nodes) hits[i].node = nodeOf(cursor, hits[i]);
-                             }
-                           });
+    detail::parallelBlocks(
+        count, 256, detail::resolveThreads(options.threads), [&](size_t b, size_t e) {
+          for (size_t i = b; i < e; ++i) {
+            RayHit& hit = hits[i];
+            hit = detail::castRay(cursor, v.shape(), rays[i], H);
+            if (!hit.hit) continue;
+            if (nodes && g >= hit.lod) hit.node = nodeOf(cursor, hit);
+            if (options.shadows && hit.normal != std::array<int, 3>{0, 0, 0}) {
+              const RayHit shadow = detail::castRay(
+                  cursor, v.shape(), shadowRay(rays[i], hit, options.toLight), hit.lod);
+              if (shadow.corrupt) {
+                hit = RayHit{};
+                hit.corrupt = true;
+                continue;
+              }
+              hit.shadowed = shadow.hit;
+            }
+          }
+        });
   });
 }
 
