@@ -17,6 +17,8 @@ set(LSVDAG_DATA_DIR "" CACHE PATH
     "Benchmark data folder (tests/benchmarks/SOURCES.md); the tests that read it skip without it")
 option(LSVDAG_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(LSVDAG_BUILD_FUZZERS "Build the libFuzzer targets in tests/fuzz (clang; instruments everything)" OFF)
+set(LSVDAG_BUILD_GPU AUTO CACHE STRING
+    "Build lsvdag::gpu (compute shaders through Vulkan): ON, OFF, or AUTO (when Vulkan's headers and glslangValidator are found)")
 set(LSVDAG_BUILD_PYTHON AUTO CACHE STRING
     "Build the Python module (python/): ON, OFF, or AUTO (when pybind11 and Python 3 with numpy are found)")
 

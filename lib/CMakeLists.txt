@@ -152,6 +152,39 @@ if(LSVDAG_BUILD_IO)
   add_subdirectory(src/io)
 endif()
 
+# lsvdag::gpu — the compute shaders of lib/shaders run through Vulkan
+# (lsvdag/gpu.h); the shaders are compiled to SPIR-V by glslangValidator.
+set(LSVDAG_GPU_BUILT OFF)
+if(NOT LSVDAG_BUILD_GPU STREQUAL "OFF")
+  find_package(Vulkan QUIET)
+  find_program(LSVDAG_GLSLANG glslangValidator)
+  if(Vulkan_FOUND AND LSVDAG_GLSLANG)
+    set(LSVDAG_GPU_BUILT ON)
+  elseif(LSVDAG_BUILD_GPU STREQUAL "ON")
+    message(FATAL_ERROR "LSVDAG_BUILD_GPU=ON needs Vulkan's headers and loader (libvulkan-dev) "
+                        "and glslangValidator (glslang-tools)")
+  else()
+    message(STATUS "lsvdag::gpu not built: libvulkan-dev and glslang-tools are needed")
+  endif()
+endif()
+set(LSVDAG_GPU_BUILT ${LSVDAG_GPU_BUILT} PARENT_SCOPE)
+if(LSVDAG_GPU_BUILT)
+  lsvdag_module(lsvdag_gpu_module FOLDER gpu USES lsvdag_core)
+  add_subdirectory(src/gpu)
+  add_library(lsvdag_gpu)
+  add_library(lsvdag::gpu ALIAS lsvdag_gpu)
+  set_target_properties(lsvdag_gpu PROPERTIES OUTPUT_NAME lsvdag_gpu EXPORT_NAME gpu)
+  target_sources(lsvdag_gpu PRIVATE $<TARGET_OBJECTS:lsvdag_gpu_module>)
+  target_link_libraries(lsvdag_gpu PUBLIC lsvdag PRIVATE Vulkan::Vulkan)
+  install(TARGETS lsvdag_gpu EXPORT lsvdagGpuTargets
+          ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
+          LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
+          RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+  install(EXPORT lsvdagGpuTargets NAMESPACE lsvdag:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/lsvdag)
+  # The GLSL sources, for engines that compile them with their own pipeline.
+  install(DIRECTORY shaders/ DESTINATION ${CMAKE_INSTALL_DATADIR}/lsvdag/shaders)
+endif()
+
 # Installation and the config package (find_package(lsvdag)).
 include(CMakePackageConfigHelpers)
 install(TARGETS lsvdag_reader EXPORT lsvdagReaderTargets
@@ -171,11 +204,14 @@ if(LSVDAG_BUILD_IO)
           RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
   install(EXPORT lsvdagIoTargets NAMESPACE lsvdag:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/lsvdag)
 endif()
-if(LSVDAG_BUILD_IO)
-  install(DIRECTORY include/lsvdag DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
-else()
-  install(DIRECTORY include/lsvdag DESTINATION ${CMAKE_INSTALL_INCLUDEDIR} PATTERN io EXCLUDE)
+set(_lsvdag_header_excludes)
+if(NOT LSVDAG_BUILD_IO)
+  list(APPEND _lsvdag_header_excludes PATTERN io EXCLUDE)
 endif()
+if(NOT LSVDAG_GPU_BUILT)
+  list(APPEND _lsvdag_header_excludes PATTERN gpu.h EXCLUDE)
+endif()
+install(DIRECTORY include/lsvdag DESTINATION ${CMAKE_INSTALL_INCLUDEDIR} ${_lsvdag_header_excludes})
 configure_package_config_file(${PROJECT_SOURCE_DIR}/cmake/lsvdagConfig.cmake.in
                               ${CMAKE_CURRENT_BINARY_DIR}/lsvdagConfig.cmake
                               INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/lsvdag)

@@ -1,0 +1,11 @@
+// Ray casting over the compact-cross encoding (XNOD + XLVL + XCRL).
+// docs/gpu.md: how to bind the buffers; lsvdag_cast.glsl: what it writes.
+#version 450
+#extension GL_GOOGLE_include_directive : require
+
+#include "lsvdag_common.glsl"
+#define LSVDAG_TRANSFORMS 0
+#define LSVDAG_CROSS 1
+#include "lsvdag_cursor_compact.glsl"
+#include "lsvdag_ray.glsl"
+#include "lsvdag_cast.glsl"
