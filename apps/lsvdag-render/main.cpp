@@ -28,6 +28,9 @@
 #include "lsvdag/io/scene_io.h"
 #include "lsvdag/view.h"
 #include "png_writer.h"
+#if LSVDAG_RENDER_GPU
+#include "lsvdag/gpu.h"
+#endif
 
 namespace {
 
@@ -111,8 +114,7 @@ void ramp(double t, double* rgb) {
 struct Shader {
   ColorMode mode = ColorMode::kShade;
   UpFrame frame;
-  V3 light;  // unit, world, towards the light
-  int lod = 0;
+  V3 light;                           // unit, world, towards the light
   double heightLo = 0, heightHi = 1;  // --color height: voxel coordinates along the up axis
   const std::vector<NodeCount>* counts = nullptr;  // --color refcount, sorted by node
   double logMaxCount = 0;
@@ -123,14 +125,16 @@ struct Shader {
     return it != counts->end() && it->node == node ? it->count : 0;
   }
 
-  // Lambert with one directional light plus ambient; changed pixels are red
-  // with the same intensity ramp and green = blue = 0.
+  // Lambert with one directional light plus ambient (ambient only where the
+  // hit is in shadow); changed pixels are red with the same intensity ramp
+  // and green = blue = 0.
   void colour(const RayHit& hit, bool changed, double* rgb) const {
     int axis = -1;
     for (int a = 0; a < 3; ++a)
       if (hit.normal[a] != 0) axis = a;
     double intensity = kAmbient;
-    if (axis >= 0) intensity += (1.0 - kAmbient) * std::max(0.0, hit.normal[axis] * light[axis]);
+    if (axis >= 0 && !hit.shadowed)
+      intensity += (1.0 - kAmbient) * std::max(0.0, hit.normal[axis] * light[axis]);
     if (changed) {
       rgb[0] = 0.35 + 0.65 * intensity;
       rgb[1] = rgb[2] = 0;
@@ -146,7 +150,7 @@ struct Shader {
         for (int c = 0; c < 3; ++c) rgb[c] = 0.5 + 0.5 * hit.normal[c];
         return;
       case ColorMode::kHeight: {
-        const double side = static_cast<double>(uint64_t{1} << lod);
+        const double side = static_cast<double>(uint64_t{1} << hit.lod);
         const double at = (hit.cell[frame.upAxis] + 0.5) * side;
         ramp(heightHi > heightLo ? (at - heightLo) / (heightHi - heightLo) : 0.5, rgb);
         break;
@@ -181,6 +185,9 @@ struct Options {
   int samples = 1;
   int refcountHeight = -1;  // -1: max(2, lod + 1)
   bool stats = false, quiet = false, force = false;
+  bool shadows = false, pixelLod = false;
+  bool gpu = false, gpuList = false;
+  int gpuDevice = -1;
   app::InputOptions in;  // how a mesh or .vdb input is built
 };
 
@@ -276,6 +283,21 @@ const char* kDescription =
     "hit nothing have the background colour (236, 239, 244). The output is a pure function\n"
     "of the inputs and the options.\n"
     "\n"
+    "--shadows: each hit casts one shadow ray towards the light, from the hit point moved\n"
+    "2^(lod - 8) voxels off the entered face, at the hit's level of detail; a hit whose\n"
+    "shadow ray meets a solid cell gets the ambient light only.\n"
+    "--pixel-lod: a level of detail per ray, by distance: a ray stops descending at the\n"
+    "first cell no larger than the footprint of its sample (a pixel divided by --samples)\n"
+    "where it enters the cell, never finer than --lod: tan(fov / 2) * 2 / height of the\n"
+    "distance along the view axis in perspective, the ortho width / width with --ortho.\n"
+    "Distant parts read fewer nodes; --color height colours such a cell at its centre.\n"
+    "\n"
+    "--gpu: the rays are cast by the library's compute shaders (lsvdag::gpu) through\n"
+    "Vulkan, on the first GPU or, without one, on a software driver (Mesa's lavapipe);\n"
+    "--gpu-device N picks another (--gpu-list lists them). The hits are those of the CPU\n"
+    "walk, so the picture is the same file, byte for byte. Without a Vulkan driver it\n"
+    "fails with exit 1 and says what to install.\n"
+    "\n"
     "--compare B: the same rays are cast in B, in the voxel coordinates of FILE (the levels\n"
     "must be equal). A ray is changed when one scene is hit and the other not, or both are\n"
     "hit in different cells; changed rays are red (green = blue = 0, shaded by the nearer\n"
@@ -286,6 +308,66 @@ const char* kDescription =
     "stderr is piped). Exit status: 0 written, 1 a file could not be read or written or the\n"
     "levels differ, 2 usage error, 130 interrupted (Ctrl-C). On failure no file is left at\n"
     "the output path.";
+
+// --gpu-list: the devices lsvdag::gpu can use, one per line.
+int listGpus(const std::string& program) {
+#if LSVDAG_RENDER_GPU
+  Result<std::vector<GpuDevice>> devices = gpuDevices();
+  if (!devices) return app::fail(program, devices.status());
+  if (devices->empty()) {
+    std::cerr << program << ": no Vulkan device with double-precision floats and 64-bit integers "
+              << "in shaders\n";
+    return app::kExitFailure;
+  }
+  for (const GpuDevice& d : *devices) {
+    std::cout << d.index << ": " << d.name << (d.software ? " (software)" : "") << ", Vulkan "
+              << d.driver << ", buffers up to " << d.maxBufferBytes << " bytes\n";
+  }
+  return app::kExitOk;
+#else
+  std::cerr << program << ": built without lsvdag::gpu (libvulkan-dev and glslang-tools)\n";
+  return app::kExitFailure;
+#endif
+}
+
+// Casts a batch on the CPU, or with --gpu on the device.
+struct Caster {
+  const DagView* view = nullptr;
+#if LSVDAG_RENDER_GPU
+  std::optional<GpuRayCaster> gpu;
+#endif
+  Status cast(const Ray* rays, size_t count, RayHit* hits, const RayCastOptions& options) {
+#if LSVDAG_RENDER_GPU
+    if (gpu) return gpu->castRays(rays, count, hits, options);
+#endif
+    view->castRays(rays, count, hits, options);
+    return Status::ok();
+  }
+  std::string deviceName() const {
+#if LSVDAG_RENDER_GPU
+    if (gpu) return gpu->device().name;
+#endif
+    return "cpu";
+  }
+};
+
+Result<Caster> makeCaster(const DagView& view, const Options& o, const std::string& path) {
+  Caster c;
+  c.view = &view;
+#if LSVDAG_RENDER_GPU
+  if (o.gpu) {
+    GpuOptions g;
+    g.device = o.gpuDevice;
+    Result<GpuRayCaster> gpu = GpuRayCaster::create(view, g);
+    if (!gpu) return Status(gpu.status().code(), path + ": " + gpu.status().message());
+    c.gpu.emplace(std::move(gpu).value());
+  }
+#else
+  static_cast<void>(o);
+  static_cast<void>(path);
+#endif
+  return c;
+}
 
 }  // namespace
 
@@ -332,9 +414,25 @@ static int mainBody(int argc, char** argv) {
                  "all cores)")
       ->check(CLI::Range(0, 4096));
   app::addInputOptions(app, o.in);
+  app.add_flag("--shadows", o.shadows,
+               "One shadow ray per hit towards the light; hits in shadow get ambient only");
+  app.add_flag("--pixel-lod", o.pixelLod,
+               "A level of detail per ray: stop at cells no larger than the sample's footprint "
+               "(see above)");
+  app.add_flag("--gpu", o.gpu, "Cast the rays on a GPU through Vulkan (same picture; see above)");
+  app.add_option("--gpu-device", o.gpuDevice,
+                 "With --gpu: the device's index in --gpu-list (default: the first GPU, else the "
+                 "software one)")
+      ->check(CLI::Range(0, 1023));
+  app.add_flag("--gpu-list", o.gpuList,
+               "List the Vulkan devices --gpu can use, with their index, and exit");
   app.add_flag("--stats", o.stats, "Print the rays cast, seconds and rays/s (even with -q)");
   app.add_flag("-q,--quiet", o.quiet, "No summary line, no progress bar");
   app.set_version_flag("--version", app::versionLine(program));
+  // --gpu-list needs no scene: answered before the required options are checked.
+  for (int i = 1; i < argc; ++i) {
+    if (std::strcmp(argv[i], "--gpu-list") == 0) return listGpus(program);
+  }
   if (int rc = app::parseCommandLine(app, argc, argv); rc >= 0) return rc;
   if (int rc = app::refuseStandardStreams(program, {o.input, o.output, o.compare}); rc >= 0)
     return rc;
@@ -360,6 +458,14 @@ static int mainBody(int argc, char** argv) {
     return usage(program, "--color " + o.color + ": must be shade, normal, height or refcount");
   if (app.count("--refcount-height") > 0 && mode != ColorMode::kRefcount)
     return usage(program, "--refcount-height needs --color refcount");
+  if (app.count("--gpu-device") > 0 && !o.gpu) return usage(program, "--gpu-device needs --gpu");
+#if !LSVDAG_RENDER_GPU
+  if (o.gpu) {
+    return usage(program,
+                 "--gpu: this lsvdag-render was built without lsvdag::gpu (it needs Vulkan's "
+                 "headers, libvulkan-dev, and glslangValidator, glslang-tools)");
+  }
+#endif
   if (app.count("--ortho-width") > 0) {
     if (!o.ortho) return usage(program, "--ortho-width needs --ortho");
     if (!(std::isfinite(o.orthoWidth) && o.orthoWidth > 0)) {
@@ -441,7 +547,6 @@ static int mainBody(int argc, char** argv) {
   shader.mode = mode;
   shader.frame = frame;
   shader.light = normalized(frame.toWorld(normalized(kLightDirection)));
-  shader.lod = o.lod;
   shader.heightLo = box.lo[frame.upAxis];
   shader.heightHi = box.hi[frame.upAxis];
   std::vector<NodeCount> counts;
@@ -466,7 +571,25 @@ static int mainBody(int argc, char** argv) {
   std::vector<RayHit> hits(rays.size()), otherHits(other ? rays.size() : 0);
   RayCastOptions cast{o.lod, o.threads};
   if (mode == ColorMode::kRefcount) cast.nodeHeight = refcountHeight;
+  cast.shadows = o.shadows;
+  cast.toLight = shader.light;  // world and voxel directions agree (a scale and a shift)
   RayCastOptions castOther{o.lod, o.threads};
+  Result<Caster> caster = makeCaster(*view, o, o.input);
+  if (!caster) return app::fail(program, caster.status());
+  std::optional<Caster> otherCaster;
+  if (other) {
+    Result<Caster> c = makeCaster(*other, o, o.compare);
+    if (!c) return app::fail(program, c.status());
+    otherCaster.emplace(std::move(c).value());
+  }
+  // --pixel-lod: the footprint of a sample, in voxels, per unit of t (the
+  // voxel direction is the world one over the voxel size, and t the
+  // distance along the view axis) or, with --ortho, constant.
+  const double voxelSize = view->transform().voxelSize;
+  const double coneSpread =
+      o.pixelLod && !camera.ortho ? 2.0 * camera.tanHalfFov / o.height / n / voxelSize : 0.0;
+  const double coneWidth =
+      o.pixelLod && camera.ortho ? 2.0 * camera.halfWidth / o.width / n / voxelSize : 0.0;
   const double backgroundColour[3] = {kBackground[0] / 255.0, kBackground[1] / 255.0,
                                       kBackground[2] / 255.0};
   app::ProgressBar bar(!o.quiet);
@@ -490,14 +613,27 @@ static int mainBody(int argc, char** argv) {
         Ray& r = rays[i * perPixel + s];
         r.origin = view->worldToVoxel(from);
         r.direction = sub(view->worldToVoxel(add(from, camera.direction(px, py))), r.origin);
+        r.coneWidth = coneWidth;
+        r.coneSpread = coneSpread;
       }
     }
     const size_t castCount = count * perPixel;
     const Clock::time_point start = Clock::now();
-    view->castRays(rays.data(), castCount, hits.data(), cast);
-    if (other) other->castRays(rays.data(), castCount, otherHits.data(), castOther);
+    if (Status s = caster->cast(rays.data(), castCount, hits.data(), cast); !s) {
+      bar.finish();
+      return app::fail(program, Status(s.code(), o.input + ": " + s.message()));
+    }
+    if (other) {
+      if (Status s = otherCaster->cast(rays.data(), castCount, otherHits.data(), castOther); !s) {
+        bar.finish();
+        return app::fail(program, Status(s.code(), o.compare + ": " + s.message()));
+      }
+    }
     traceSeconds += std::chrono::duration<double>(Clock::now() - start).count();
     raysCast += other ? 2 * castCount : castCount;
+    if (o.shadows) {  // the shadow rays: one per hit with a normal
+      for (size_t k = 0; k < castCount; ++k) raysCast += hits[k].normal != std::array<int, 3>{};
+    }
     // A node no valid file holds: the picture would be wrong, and a file
     // full of them would make every ray search the whole scene.
     for (size_t k = 0; k < castCount; ++k) {
@@ -555,15 +691,17 @@ static int mainBody(int argc, char** argv) {
     if (n > 1) std::cout << " --samples " << n;
     if (mode != ColorMode::kShade) std::cout << " --color " << o.color;
     if (mode == ColorMode::kRefcount) std::cout << " --refcount-height " << refcountHeight;
+    if (o.shadows) std::cout << " --shadows";
+    if (o.pixelLod) std::cout << " --pixel-lod";
     if (other) std::cout << ", " << changed << " of " << pixels << " pixels changed (red)";
     std::cout << "\n";
   }
   if (o.stats) {
     char line[160];
-    std::snprintf(line, sizeof line, "rays %llu  seconds %.6f  rays/s %.0f\n",
+    std::snprintf(line, sizeof line, "rays %llu  seconds %.6f  rays/s %.0f",
                   static_cast<unsigned long long>(raysCast), traceSeconds,
                   traceSeconds > 0 ? static_cast<double>(raysCast) / traceSeconds : 0.0);
-    std::cout << line;
+    std::cout << line << "  device " << caster->deviceName() << "\n";
   }
   std::cout.flush();
   if (!std::cout) {

@@ -85,6 +85,12 @@ target_compile_definitions(lsvdag_render_cli_tests PRIVATE
                            LSVDAG_RENDER_EXE="$<TARGET_FILE:lsvdag-render>"
                            LSVDAG_RENDER_GOLDEN="${PROJECT_SOURCE_DIR}/tests/data/render-golden-l4-64x48.png")
 add_dependencies(lsvdag_render_cli_tests lsvdag-render)
+target_link_libraries(lsvdag_render_cli_tests PRIVATE lsvdag::lsvdag)
+if(LSVDAG_GPU_BUILT)
+  target_compile_definitions(lsvdag_render_cli_tests PRIVATE LSVDAG_RENDER_HAS_GPU=1)
+else()
+  target_compile_definitions(lsvdag_render_cli_tests PRIVATE LSVDAG_RENDER_HAS_GPU=0)
+endif()
 gtest_discover_tests(lsvdag_render_cli_tests TEST_PREFIX "apps." DISCOVERY_TIMEOUT 60)
 
 # Unit tests of the progress-bar text; no app is run.

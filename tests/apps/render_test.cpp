@@ -19,6 +19,7 @@
 #include <string>
 #include <vector>
 
+#include "lsvdag/encoding.h"
 #include "lsvdag/format.h"
 #include "support/run_app.h"
 #include "support/test_support.h"
@@ -990,6 +991,124 @@ TEST(RenderCli, ColorRefcountTellsASharedSubtreeFromAnUnsharedOne) {
   ASSERT_EQ(r.exitCode, 0) << r.err;
   EXPECT_TRUE(has(r.out, "--refcount-height 3")) << r.out;
 }
+
+// The golden scene: a floor, a pillar and a stepped pyramid.
+std::vector<Voxel> goldenVoxels() {
+  std::vector<Voxel> v = box({0, 0, 0}, {16, 2, 16});
+  for (const Voxel& p : box({2, 2, 2}, {5, 11, 5})) v.push_back(p);
+  for (uint32_t s = 0; s < 4; ++s)
+    for (const Voxel& p : box({7 + s, 2 + s, 7 + s}, {15 - s, 3 + s, 15 - s})) v.push_back(p);
+  return v;
+}
+
+TEST(RenderCli, ShadowsDarkenOnlyWhatTheLightCannotSee) {
+  TempDir dir;
+  const std::string scene = writeScene(dir, "golden.lsvdag", goldenVoxels());
+  // From the side the shadows fall to (-x, -z of the pillar and the pyramid:
+  // the light comes from +x, +y, +z).
+  const Camera cam = {{7.5, 25.0, 27.5}, {12.0, 20.5, 32.0}, 50, 64, 48};
+  const std::string lit = dir.file("lit.png"), shadowed = dir.file("shadowed.png");
+  ASSERT_EQ(render(scene, lit, cam).exitCode, 0);
+  AppRun r = render(scene, shadowed, cam, {"--shadows", "--stats"});
+  ASSERT_EQ(r.exitCode, 0) << r.err;
+  const Image a = readPng(lit), b = readPng(shadowed);
+  int darker = 0, lighter = 0;
+  for (int y = 0; y < a.height; ++y) {
+    for (int x = 0; x < a.width; ++x) {
+      const Rgb p = a.at(x, y), q = b.at(x, y);
+      if (p == q) continue;
+      // In shadow: the ambient share of the same colour, darker on every channel.
+      const bool dark = q[0] < p[0] && q[1] < p[1] && q[2] < p[2];
+      darker += dark;
+      lighter += !dark;
+    }
+  }
+  EXPECT_GT(darker, 40) << "the pillar and the pyramid cast shadows on the floor";
+  EXPECT_EQ(lighter, 0);
+  // The shadow rays are counted: more rays than pixels.
+  EXPECT_TRUE(has(r.out, "rays ")) << r.out;
+  EXPECT_FALSE(has(r.out, "rays 3072 ")) << r.out;
+}
+
+#if LSVDAG_RENDER_HAS_GPU
+// --gpu casts the same rays through the compute shaders: the same file,
+// byte for byte, for every node encoding and colour mode, with shadows,
+// levels of detail per pixel, supersampling and --compare.
+TEST(RenderCli, GpuWritesTheSamePictureAsTheCpu) {
+  TempDir dir;
+  Dag dag = buildFromVoxels(kLevels, goldenVoxels());
+  dag.transform.origin = {kOrigin[0], kOrigin[1], kOrigin[2]};
+  dag.transform.voxelSize = kVoxel;
+  const Camera cam = {{15.3, 24.0, 36.8}, {12.0, 21.0, 32.0}, 45, 64, 48};
+  const std::vector<std::vector<std::string>> variants = {
+      {},
+      {"--shadows"},
+      {"--pixel-lod", "--color", "height"},
+      {"--color", "refcount", "--shadows", "--samples", "3"},
+      {"--color", "normal", "--lod", "1"},
+      {"--ortho", "--pixel-lod", "--shadows"}};
+  int encodings = 0;
+  for (NodeEncoding e : kNodeEncodings) {
+    WriteOptions w;
+    w.encoding = e;
+    const std::string scene = dir.file(std::string(encodingName(e)) + ".lsvdag");
+    ASSERT_TRUE(writeFile(scene, dag, {}, w).isOk());
+    for (const std::vector<std::string>& extra : variants) {
+      const std::string cpu = dir.file("cpu.png"), gpu = dir.file("gpu.png");
+      ASSERT_EQ(render(scene, cpu, cam, extra).exitCode, 0);
+      std::vector<std::string> on = extra;
+      on.push_back("--gpu");
+      const AppRun r = render(scene, gpu, cam, on);
+      ASSERT_EQ(r.exitCode, 0) << r.err;
+      EXPECT_EQ(readBytes(gpu), readBytes(cpu)) << encodingName(e) << " " << extra.size();
+    }
+    if (e == NodeEncoding::kSvdag) {
+      // The golden picture itself.
+      const std::string gpu = dir.file("golden-gpu.png");
+      ASSERT_EQ(render(scene, gpu, cam, {"--gpu"}).exitCode, 0);
+      EXPECT_EQ(readBytes(gpu), readBytes(kGoldenPng));
+    }
+    ++encodings;
+  }
+  EXPECT_EQ(encodings, 5);
+  // --compare on the GPU: a scene without the pillar.
+  std::vector<Voxel> less;
+  for (const Voxel& v : goldenVoxels())
+    if (!(v[0] >= 2 && v[0] < 5 && v[2] >= 2 && v[2] < 5 && v[1] >= 2)) less.push_back(v);
+  const std::string a = writeScene(dir, "a.lsvdag", goldenVoxels());
+  const std::string b = writeScene(dir, "b.lsvdag", less);
+  const std::string cpu = dir.file("cmp-cpu.png"), gpu = dir.file("cmp-gpu.png");
+  ASSERT_EQ(render(a, cpu, cam, {"--compare", b}).exitCode, 0);
+  ASSERT_EQ(render(a, gpu, cam, {"--compare", b, "--gpu"}).exitCode, 0);
+  EXPECT_EQ(readBytes(gpu), readBytes(cpu));
+}
+
+TEST(RenderCli, GpuOptionsAreCheckedAndAMissingDriverIsAClearError) {
+  TempDir dir;
+  const std::string scene = writeScene(dir, "block.lsvdag", box(kBlockLo, kBlockHi));
+  const std::string out = dir.file("x.png");
+  const Camera cam = {{16.0, 25.0, 37.0}, {12.0, 22.0, 32.0}, 50, 32, 24};
+  AppRun r = render(scene, out, cam, {"--gpu-device", "0"});
+  EXPECT_EQ(r.exitCode, 2) << r.err;
+  EXPECT_TRUE(has(r.err, "--gpu-device needs --gpu")) << r.err;
+  EXPECT_FALSE(fileExists(out));
+  r = render(scene, out, cam, {"--gpu", "--gpu-device", "99"});
+  EXPECT_EQ(r.exitCode, 1) << r.err;
+  EXPECT_TRUE(has(r.err, "device 99")) << r.err;
+  EXPECT_FALSE(fileExists(out));
+  r = runApp(kRender, {"--gpu-list"});
+  EXPECT_EQ(r.exitCode, 0) << r.err;
+  EXPECT_TRUE(has(r.out, "0: ")) << r.out;
+  // No Vulkan driver: the loader finds no implementation.
+  RunLimits none;
+  none.environment = {"VK_ICD_FILENAMES=" + dir.file("none.json"),
+                      "VK_DRIVER_FILES=" + dir.file("none.json")};
+  r = runApp(kRender, {scene, "-o", out, "-q", "--gpu"}, none);
+  EXPECT_EQ(r.exitCode, 1) << r.err;
+  EXPECT_TRUE(has(r.err, "no Vulkan")) << r.err;
+  EXPECT_FALSE(fileExists(out));
+}
+#endif
 
 TEST(RenderCli, InterruptStopsTheRenderAndLeavesNoFile) {
   for (int sig : {SIGINT, SIGTERM}) {

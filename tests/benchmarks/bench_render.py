@@ -36,7 +36,7 @@ from bench_lossy import add_data_argument, find_binary, find_data  # noqa: E402 
 DEFAULT_CONVERT = "build/release/apps/lsvdag-convert/lsvdag-convert"
 DEFAULT_RENDER = "build/release/apps/lsvdag-render/lsvdag-render"
 MODELS = ["bunny.obj", "dragon.ply"]
-STATS = re.compile(r"^rays (\d+)  seconds (\S+)  rays/s (\S+)$", re.M)
+STATS = re.compile(r"^rays (\d+)  seconds (\S+)  rays/s (\S+)(?:  device .*)?$", re.M)
 CAMERA = re.compile(r"--eye (\S+ \S+ \S+) --target (\S+ \S+ \S+) --up ([xyz]) --fov (\S+)")
 
 
