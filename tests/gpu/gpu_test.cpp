@@ -144,7 +144,7 @@ TEST(GpuRayCaster, EveryEncodingEqualsTheCpuWalk) {
         GpuRayCaster gpu = casterOf(*view);
         EXPECT_EQ(gpu.encoding(), e);
         Rng rng(1000 + static_cast<uint64_t>(e) * 10 + which);
-        std::vector<Ray> rays = testing::randomRays(rng, scene, 6000);
+        std::vector<Ray> rays = testing::randomRays(rng, scene, kSanitized ? 1500 : 6000);
         for (int lod = 0; lod <= 3; ++lod) {
           const std::string what = std::string(encodingName(e)) + " scene " +
                                    std::to_string(which) + " lod " + std::to_string(lod) +
@@ -265,8 +265,7 @@ TEST(GpuRayCaster, SmallDispatchesGiveTheSameHits) {
 }
 
 // The real models: bunny and dragon at L = 12, lossless and lossy, every
-// encoding, lods 0, 2 and 5: 100,000 random rays each (5,000 under the
-// sanitizers, whose CPU walk is slow), aimed
+// encoding, lods 0, 2 and 5: 100,000 random rays each, aimed
 // at the occupied box from outside, from inside it, axis-parallel, cut by
 // tMin and tMax, a quarter with cones; with node heights and shadows.
 std::vector<Ray> modelRays(const DagView& view, uint64_t seed, size_t count) {
@@ -302,55 +301,61 @@ std::vector<Ray> modelRays(const DagView& view, uint64_t seed, size_t count) {
   return rays;
 }
 
-TEST(GpuRayCaster, RealModelsAtLevel12EqualTheCpuWalk) {
+// One model: lossless and lossy, every encoding, lods 0, 2 and 5.
+void checkModel(const std::string& model) {
 #ifndef LSVDAG_CONVERT_EXE
   GTEST_SKIP() << "needs lsvdag-convert (LSVDAG_BUILD_APPS)";
 #else
   const std::string data = LSVDAG_DATA_DIR;
   if (data.empty()) GTEST_SKIP() << "LSVDAG_DATA_DIR not set (tests/benchmarks/SOURCES.md)";
+  if (kSanitized) {
+    GTEST_SKIP() << "runs in the release build: under the sanitizers its builds and CPU walk "
+                    "take minutes (the random scenes above cover the host code there)";
+  }
   char tmpl[] = "/tmp/lsvdag-gpu-XXXXXX";
   ASSERT_NE(mkdtemp(tmpl), nullptr);
   const std::string dir = tmpl;
-  for (const char* model : {"bunny.obj", "dragon.ply"}) {
-    const std::string base = dir + "/" + std::string(model).substr(0, 5);
-    const testing::AppRun built = testing::runApp(
-        LSVDAG_CONVERT_EXE, {data + "/" + model, base + ".lsvdag", "--levels", "12", "-q"});
-    ASSERT_EQ(built.exitCode, 0) << built.err;
-    const testing::AppRun lossy = testing::runApp(
-        LSVDAG_CONVERT_EXE, {base + ".lsvdag", base + "-lossy.lsvdag", "--lossy", "-q"});
-    ASSERT_EQ(lossy.exitCode, 0) << lossy.err;
-    for (const std::string kind : {"", "-lossy"}) {
-      for (NodeEncoding e : kNodeEncodings) {
-        const std::string path = base + kind + "-" + encodingName(e) + ".lsvdag";
-        const testing::AppRun enc =
-            testing::runApp(LSVDAG_CONVERT_EXE,
-                            {base + kind + ".lsvdag", path, "--encoding", encodingName(e), "-q"});
-        ASSERT_EQ(enc.exitCode, 0) << enc.err;
-        Result<DagView> view = DagView::openFile(path);
-        ASSERT_TRUE(view) << view.status().toString();
-        GpuRayCaster gpu = casterOf(*view);
-        const std::vector<Ray> rays = modelRays(*view, 99, kSanitized ? 5000 : 100000);
-        for (int lod : {0, 2, 5}) {
-          RayCastOptions o;
-          o.lod = lod;
-          o.nodeHeight = std::max(2, lod + 1);
-          o.shadows = true;
-          o.toLight = {0.3, 1.0, 0.5};
-          const std::string what =
-              std::string(model) + kind + " " + encodingName(e) + " lod " + std::to_string(lod);
-          const Compared c = compare(*view, gpu, rays, o, what);
-          EXPECT_EQ(c.differ, 0u) << what;
-          EXPECT_GT(c.hits, rays.size() / 5) << what;
-          EXPECT_GT(c.shadowed, 0u) << what;
-        }
-        std::remove(path.c_str());
+  const std::string base = dir + "/" + model.substr(0, model.find('.'));
+  const testing::AppRun built = testing::runApp(
+      LSVDAG_CONVERT_EXE, {data + "/" + model, base + ".lsvdag", "--levels", "12", "-q"});
+  ASSERT_EQ(built.exitCode, 0) << built.err;
+  const testing::AppRun lossy = testing::runApp(
+      LSVDAG_CONVERT_EXE, {base + ".lsvdag", base + "-lossy.lsvdag", "--lossy", "-q"});
+  ASSERT_EQ(lossy.exitCode, 0) << lossy.err;
+  for (const std::string kind : {"", "-lossy"}) {
+    for (NodeEncoding e : kNodeEncodings) {
+      const std::string path = base + kind + "-" + encodingName(e) + ".lsvdag";
+      const testing::AppRun enc = testing::runApp(
+          LSVDAG_CONVERT_EXE, {base + kind + ".lsvdag", path, "--encoding", encodingName(e), "-q"});
+      ASSERT_EQ(enc.exitCode, 0) << enc.err;
+      Result<DagView> view = DagView::openFile(path);
+      ASSERT_TRUE(view) << view.status().toString();
+      GpuRayCaster gpu = casterOf(*view);
+      const std::vector<Ray> rays = modelRays(*view, 99, 100000);
+      for (int lod : {0, 2, 5}) {
+        RayCastOptions o;
+        o.lod = lod;
+        o.nodeHeight = std::max(2, lod + 1);
+        o.shadows = true;
+        o.toLight = {0.3, 1.0, 0.5};
+        const std::string what =
+            model + kind + " " + encodingName(e) + " lod " + std::to_string(lod);
+        const Compared c = compare(*view, gpu, rays, o, what);
+        EXPECT_EQ(c.differ, 0u) << what;
+        EXPECT_GT(c.hits, rays.size() / 5) << what;
+        EXPECT_GT(c.shadowed, 0u) << what;
+        EXPECT_GT(c.coarser, 0u) << what << ": no cone stopped a ray";
       }
-      std::remove((base + kind + ".lsvdag").c_str());
+      std::remove(path.c_str());
     }
+    std::remove((base + kind + ".lsvdag").c_str());
   }
   std::remove(dir.c_str());
 #endif
 }
+
+TEST(GpuRayCaster, BunnyAtLevel12EqualsTheCpuWalk) { checkModel("bunny.obj"); }
+TEST(GpuRayCaster, DragonAtLevel12EqualsTheCpuWalk) { checkModel("dragon.ply"); }
 
 }  // namespace
 }  // namespace lsvdag
