@@ -30,8 +30,7 @@ import tempfile
 
 sys.dont_write_bytecode = True  # no __pycache__ in the source tree
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from bench_lossy import add_data_argument, find_binary, find_data  # noqa: E402  (shared checks)
-from bench_render import CAMERA, DEFAULT_CONVERT, DEFAULT_RENDER, run  # noqa: E402
+from bench_render import CAMERA, add_tool_arguments, parse_tool_arguments, run  # noqa: E402
 
 MODELS = ["bunny.obj", "dragon.ply"]
 ENCODINGS = ["svdag", "compact", "symmetric", "compact-cross", "symmetric-cross"]
@@ -56,18 +55,8 @@ def main():
                     help="-j for conversion and CPU rendering (default: all cores)")
     ap.add_argument("--repeat", type=int, default=3, help="renders per file and device; the best is reported")
     ap.add_argument("--shadows", action="store_true", help="render with --shadows (a shadow ray per hit)")
-    ap.add_argument("--inputs", help="folder for the .lsvdag inputs, kept and reused (default: a temporary one)")
-    ap.add_argument("--convert", default=DEFAULT_CONVERT,
-                    help=f"lsvdag-convert binary, relative to the repository root (default {DEFAULT_CONVERT})")
-    ap.add_argument("--render", default=DEFAULT_RENDER,
-                    help=f"lsvdag-render binary, relative to the repository root (default {DEFAULT_RENDER})")
-    add_data_argument(ap)
-    a = ap.parse_args()
-    if a.repeat < 1:
-        ap.error("--repeat must be at least 1")
-    convert = find_binary(a.convert, "lsvdag-convert", "--convert")
-    render_exe = find_binary(a.render, "lsvdag-render", "--render")
-    data = find_data(a.data, a.models)
+    add_tool_arguments(ap)
+    a, convert, render_exe, data = parse_tool_arguments(ap)
 
     print(f"renderer: {render_exe}\n{a.width}x{a.height} pixels, one ray each"
           f"{' and a shadow ray per hit' if a.shadows else ''}, best of {a.repeat}; "

@@ -59,6 +59,26 @@ def make_inputs(convert, mesh, level, threads, folder):
     return lossless, lossy
 
 
+def add_tool_arguments(ap):
+    """--inputs, --convert, --render and the data folder, as the render benchmarks take them."""
+    ap.add_argument("--inputs", help="folder for the .lsvdag inputs, kept and reused (default: a temporary one)")
+    ap.add_argument("--convert", default=DEFAULT_CONVERT,
+                    help=f"lsvdag-convert binary, relative to the repository root (default {DEFAULT_CONVERT})")
+    ap.add_argument("--render", default=DEFAULT_RENDER,
+                    help=f"lsvdag-render binary, relative to the repository root (default {DEFAULT_RENDER})")
+    add_data_argument(ap)
+
+
+def parse_tool_arguments(ap):
+    """Parses; returns (args, lsvdag-convert, lsvdag-render, data folder), each checked."""
+    a = ap.parse_args()
+    if a.repeat < 1:
+        ap.error("--repeat must be at least 1")
+    convert = find_binary(a.convert, "lsvdag-convert", "--convert")
+    render_exe = find_binary(a.render, "lsvdag-render", "--render")
+    return a, convert, render_exe, find_data(a.data, a.models)
+
+
 def render(exe, scene, out, common):
     """One render; returns (rays, seconds, rays/s) from --stats."""
     m = STATS.search(run([exe, scene, "-o", out, "-f", "--stats", "-q"] + common))
@@ -76,18 +96,8 @@ def main():
     ap.add_argument("--threads", type=int, default=os.cpu_count() or 1,
                     help="-j for conversion and rendering (default: all cores)")
     ap.add_argument("--repeat", type=int, default=7, help="renders per file; the best is reported")
-    ap.add_argument("--inputs", help="folder for the .lsvdag inputs, kept and reused (default: a temporary one)")
-    ap.add_argument("--convert", default=DEFAULT_CONVERT,
-                    help=f"lsvdag-convert binary, relative to the repository root (default {DEFAULT_CONVERT})")
-    ap.add_argument("--render", default=DEFAULT_RENDER,
-                    help=f"lsvdag-render binary, relative to the repository root (default {DEFAULT_RENDER})")
-    add_data_argument(ap)
-    a = ap.parse_args()
-    if a.repeat < 1:
-        ap.error("--repeat must be at least 1")
-    convert = find_binary(a.convert, "lsvdag-convert", "--convert")
-    render_exe = find_binary(a.render, "lsvdag-render", "--render")
-    data = find_data(a.data, a.models)
+    add_tool_arguments(ap)
+    a, convert, render_exe, data = parse_tool_arguments(ap)
 
     print(f"renderer: {render_exe}\nthreads: {a.threads}, {a.width}x{a.height} pixels, one ray each, "
           f"best of {a.repeat}; the default camera of the lossless file for both; lossy pass with "

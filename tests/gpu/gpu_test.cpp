@@ -37,15 +37,6 @@ constexpr bool kSanitized = false;
 constexpr bool kSanitized = false;
 #endif
 
-std::vector<uint8_t> encoded(const Dag& dag, NodeEncoding e, SectionCompression c) {
-  WriteOptions w;
-  w.encoding = e;
-  w.nodeCompression = c;
-  auto b = encodeFile(dag, {}, w);
-  EXPECT_TRUE(b) << b.status().toString();
-  return b ? *b : std::vector<uint8_t>{};
-}
-
 std::string hitText(const RayHit& h) {
   char line[256];
   std::snprintf(line, sizeof line,
@@ -139,7 +130,7 @@ TEST(GpuRayCaster, EveryEncodingEqualsTheCpuWalk) {
                                                   : testing::selfSimilarViewScene(9, 7, 13);
     for (NodeEncoding e : kNodeEncodings) {
       for (SectionCompression c : {SectionCompression::kRaw, SectionCompression::kZstd}) {
-        Result<DagView> view = DagView::fromEncoded(encoded(scene.dag, e, c));
+        Result<DagView> view = DagView::fromEncoded(testing::encodedFile(scene.dag, e, c));
         ASSERT_TRUE(view) << view.status().toString();
         GpuRayCaster gpu = casterOf(*view);
         EXPECT_EQ(gpu.encoding(), e);
@@ -176,8 +167,8 @@ TEST(GpuRayCaster, EveryEncodingEqualsTheCpuWalk) {
 TEST(GpuRayCaster, ViewOfACoarseLodUploadsItsPrefix) {
   const testing::ViewScene scene = testing::randomViewScene(3, 7);
   for (NodeEncoding e : kNodeEncodings) {
-    Result<DagView> view =
-        DagView::fromEncoded(encoded(scene.dag, e, SectionCompression::kRaw), ViewOptions{3});
+    Result<DagView> view = DagView::fromEncoded(
+        testing::encodedFile(scene.dag, e, SectionCompression::kRaw), ViewOptions{3});
     ASSERT_TRUE(view) << view.status().toString();
     Result<NodeSection> section = view->nodeSection();
     ASSERT_TRUE(section);
@@ -233,8 +224,8 @@ TEST(GpuRayCaster, RefusesWhatItCannotServe) {
   EXPECT_EQ(a.status().code(), StatusCode::kInvalidArgument);
   EXPECT_NE(a.status().message().find("fromEncoded"), std::string::npos) << a.status().message();
 
-  Result<DagView> view =
-      DagView::fromEncoded(encoded(scene.dag, NodeEncoding::kSvdag, SectionCompression::kRaw));
+  Result<DagView> view = DagView::fromEncoded(
+      testing::encodedFile(scene.dag, NodeEncoding::kSvdag, SectionCompression::kRaw));
   ASSERT_TRUE(view);
   GpuOptions none;
   none.raysPerDispatch = 0;
@@ -252,8 +243,8 @@ TEST(GpuRayCaster, RefusesWhatItCannotServe) {
 // Several dispatches in one call: the batches meet without a seam.
 TEST(GpuRayCaster, SmallDispatchesGiveTheSameHits) {
   const testing::ViewScene scene = testing::randomViewScene(8, 6);
-  Result<DagView> view =
-      DagView::fromEncoded(encoded(scene.dag, NodeEncoding::kSymmetric, SectionCompression::kRaw));
+  Result<DagView> view = DagView::fromEncoded(
+      testing::encodedFile(scene.dag, NodeEncoding::kSymmetric, SectionCompression::kRaw));
   ASSERT_TRUE(view);
   GpuOptions small;
   small.raysPerDispatch = 77;

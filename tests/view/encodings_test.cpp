@@ -23,15 +23,6 @@ namespace {
 using testing::Rng;
 using testing::ViewScene;
 
-std::vector<uint8_t> encoded(const Dag& dag, NodeEncoding e, SectionCompression c) {
-  WriteOptions w;
-  w.encoding = e;
-  w.nodeCompression = c;
-  auto b = encodeFile(dag, {}, w);
-  EXPECT_TRUE(b) << b.status().toString();
-  return b ? *b : std::vector<uint8_t>{};
-}
-
 bool sameHit(const RayHit& a, const RayHit& b) {
   return a.hit == b.hit && (!a.hit || (a.t == b.t && a.cell == b.cell && a.normal == b.normal));
 }
@@ -93,7 +84,7 @@ TEST(ViewEncodings, EveryEncodingAnswersAsTheSvdagView) {
       for (SectionCompression c : {SectionCompression::kRaw, SectionCompression::kZstd}) {
         SCOPED_TRACE(std::string(encodingName(e)) +
                      (c == SectionCompression::kZstd ? " zstd" : ""));
-        const std::vector<uint8_t> bytes = encoded(scene.dag, e, c);
+        const std::vector<uint8_t> bytes = testing::encodedFile(scene.dag, e, c);
         for (int lod = 0; lod <= L; ++lod) {
           auto view = DagView::fromEncoded(bytes, ViewOptions{lod});
           ASSERT_TRUE(view) << view.status().toString();
@@ -121,7 +112,7 @@ TEST(ViewEncodings, CrossLevelFilesAnswerAsTheSvdagView) {
       for (SectionCompression c : {SectionCompression::kRaw, SectionCompression::kZstd}) {
         SCOPED_TRACE(std::string(encodingName(e)) +
                      (c == SectionCompression::kZstd ? " zstd" : ""));
-        const std::vector<uint8_t> bytes = encoded(scene.dag, e, c);
+        const std::vector<uint8_t> bytes = testing::encodedFile(scene.dag, e, c);
         auto info = decodeFileInfo(bytes.data(), bytes.size());
         ASSERT_TRUE(info);
         const SectionInfo* x = info->section("XCRL");
@@ -143,7 +134,7 @@ TEST(ViewEncodings, CrossLevelFilesAnswerAsTheSvdagView) {
 TEST(ViewEncodings, TheCoarseLodsReadAPrefixOfTheCompactSection) {
   const ViewScene scene = testing::randomViewScene(41, 7);
   const std::vector<uint8_t> bytes =
-      encoded(scene.dag, NodeEncoding::kSymmetric, SectionCompression::kRaw);
+      testing::encodedFile(scene.dag, NodeEncoding::kSymmetric, SectionCompression::kRaw);
   auto info = decodeFileInfo(bytes.data(), bytes.size());
   ASSERT_TRUE(info);
   const SectionInfo* nodes = info->section("XNOD");
@@ -172,7 +163,7 @@ TEST(ViewEncodings, DamagedCompactFilesGiveWrongAnswersNeverBadReads) {
     const bool cross = e == NodeEncoding::kCompactCross || e == NodeEncoding::kSymmetricCross;
     const ViewScene scene =
         cross ? testing::selfSimilarViewScene(77, 6, 13) : testing::randomViewScene(77, 6);
-    const std::vector<uint8_t> bytes = encoded(scene.dag, e, SectionCompression::kRaw);
+    const std::vector<uint8_t> bytes = testing::encodedFile(scene.dag, e, SectionCompression::kRaw);
     auto info = decodeFileInfo(bytes.data(), bytes.size());
     ASSERT_TRUE(info);
     const SectionInfo* nodes = info->section("XNOD");
@@ -198,7 +189,7 @@ TEST(ViewEncodings, HostileCrossLevelEntriesGiveWrongAnswersNeverBadReads) {
   for (NodeEncoding e : {NodeEncoding::kCompactCross, NodeEncoding::kSymmetricCross}) {
     SCOPED_TRACE(encodingName(e));
     const ViewScene scene = testing::selfSimilarViewScene(9, 6, 5);
-    const std::vector<uint8_t> bytes = encoded(scene.dag, e, SectionCompression::kRaw);
+    const std::vector<uint8_t> bytes = testing::encodedFile(scene.dag, e, SectionCompression::kRaw);
     const test::RawFile raw = test::parseRaw(bytes);
     const std::vector<uint8_t> xcrl = test::payloadOf(raw.sections[raw.indexOf("XCRL")]);
     const uint32_t heights = test::getLE32(xcrl, 0);

@@ -5,6 +5,8 @@
 #include <limits>
 #include <set>
 
+#include <gtest/gtest.h>
+
 #include "core/node_transform.h"
 
 namespace lsvdag::testing {
@@ -296,6 +298,16 @@ std::vector<Ray> randomRays(Rng& rng, const ViewScene& scene, size_t count) {
     rays.push_back(r);
   }
   return rays;
+}
+
+std::vector<uint8_t> encodedFile(const Dag& dag, NodeEncoding encoding,
+                                 SectionCompression compression) {
+  WriteOptions w;
+  w.encoding = encoding;
+  w.nodeCompression = compression;
+  Result<std::vector<uint8_t>> b = encodeFile(dag, {}, w);
+  EXPECT_TRUE(b) << b.status().toString();
+  return b ? *b : std::vector<uint8_t>{};
 }
 
 }  // namespace lsvdag::testing

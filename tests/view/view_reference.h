@@ -8,6 +8,8 @@
 #include <vector>
 
 #include "lsvdag/dag.h"
+#include "lsvdag/encoding.h"
+#include "lsvdag/format.h"
 #include "lsvdag/view.h"
 #include "support/test_support.h"
 
@@ -68,5 +70,10 @@ ReferenceHit referenceCast(const PooledGrid& grid, const Ray& ray);
 /// inside it, from inside a solid voxel, axis-parallel (one or two zero
 /// direction components), rays that miss, and rays cut short by tMin/tMax.
 std::vector<Ray> randomRays(Rng& rng, const ViewScene& scene, size_t count);
+
+/// `dag` as a whole .lsvdag file in `encoding`, its node section stored
+/// with `compression`; empty (and a test failure) when it cannot be encoded.
+std::vector<uint8_t> encodedFile(const Dag& dag, NodeEncoding encoding,
+                                 SectionCompression compression);
 
 }  // namespace lsvdag::testing
