@@ -6,6 +6,9 @@
 #include "lsvdag/format.h"
 #include "lsvdag/io/mesh_io.h"
 #include "lsvdag/view.h"
+#if CONSUMER_GPU
+#include "lsvdag/gpu.h"
+#endif
 
 int main() {
   std::vector<std::array<uint32_t, 3>> voxels{{0, 0, 0}, {5, 6, 7}, {31, 31, 31}};
@@ -27,6 +30,16 @@ int main() {
                   !lsvdag::contains(back->dag, 5, 6, 6) && lsvdag::io::isMeshPath("a.obj") &&
                   view->contains(5, 6, 7) && !view->contains(5, 6, 6) && hit.hit &&
                   hit.cell[2] == 7 && hit.normal[2] == -1;
+  bool gpuOk = true;
+#if CONSUMER_GPU
+  auto gpu = lsvdag::GpuRayCaster::create(*view);
+  if (!gpu) return std::fprintf(stderr, "%s\n", gpu.status().toString().c_str()), 1;
+  lsvdag::RayHit onGpu;
+  const lsvdag::Status cast = gpu->castRays(&ray, 1, &onGpu);
+  gpuOk = cast.isOk() && onGpu.hit && onGpu.cell == hit.cell && onGpu.t == hit.t;
+  std::printf("lsvdag consumer: GPU (%s) %s\n", gpu->device().name.c_str(),
+              gpuOk ? "ok" : "FAILED");
+#endif
   std::printf("lsvdag consumer: %s (%zu bytes)\n", ok ? "ok" : "FAILED", bytes->size());
-  return ok ? 0 : 1;
+  return ok && gpuOk ? 0 : 1;
 }
