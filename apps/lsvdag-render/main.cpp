@@ -459,7 +459,17 @@ static int mainBody(int argc, char** argv) {
   if (app.count("--refcount-height") > 0 && mode != ColorMode::kRefcount)
     return usage(program, "--refcount-height needs --color refcount");
   if (app.count("--gpu-device") > 0 && !o.gpu) return usage(program, "--gpu-device needs --gpu");
-#if !LSVDAG_RENDER_GPU
+#if LSVDAG_RENDER_GPU
+  if (o.gpu && o.gpuDevice >= 0) {
+    // An index past the devices is a value out of range: a usage error.
+    Result<std::vector<GpuDevice>> devices = gpuDevices();
+    if (devices && o.gpuDevice >= static_cast<int>(devices->size())) {
+      return usage(program, "--gpu-device " + std::to_string(o.gpuDevice) + ": there are " +
+                                std::to_string(devices->size()) +
+                                " usable devices (lsvdag-render --gpu-list)");
+    }
+  }
+#else
   if (o.gpu) {
     return usage(program,
                  "--gpu: this lsvdag-render was built without lsvdag::gpu (it needs Vulkan's "

@@ -1093,8 +1093,8 @@ TEST(RenderCli, GpuOptionsAreCheckedAndAMissingDriverIsAClearError) {
   EXPECT_TRUE(has(r.err, "--gpu-device needs --gpu")) << r.err;
   EXPECT_FALSE(fileExists(out));
   r = render(scene, out, cam, {"--gpu", "--gpu-device", "99"});
-  EXPECT_EQ(r.exitCode, 1) << r.err;
-  EXPECT_TRUE(has(r.err, "device 99")) << r.err;
+  EXPECT_EQ(r.exitCode, 2) << r.err;
+  EXPECT_TRUE(has(r.err, "--gpu-device 99: there are")) << r.err;
   EXPECT_FALSE(fileExists(out));
   r = runApp(kRender, {"--gpu-list"});
   EXPECT_EQ(r.exitCode, 0) << r.err;
