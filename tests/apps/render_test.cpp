@@ -1031,8 +1031,15 @@ TEST(RenderCli, ShadowsDarkenOnlyWhatTheLightCannotSee) {
 }
 
 #if LSVDAG_RENDER_HAS_GPU
+#if defined(__SANITIZE_ADDRESS__)
+constexpr bool kSanitized = true;
+#else
+constexpr bool kSanitized = false;
+#endif
+
 // --gpu casts the same rays through the compute shaders: the same file,
-// byte for byte, for every node encoding and colour mode, with shadows,
+// byte for byte, for every node encoding (under the sanitizers, where each
+// render is slow, the first and the last) and colour mode, with shadows,
 // levels of detail per pixel, supersampling and --compare.
 TEST(RenderCli, GpuWritesTheSamePictureAsTheCpu) {
   TempDir dir;
@@ -1049,6 +1056,7 @@ TEST(RenderCli, GpuWritesTheSamePictureAsTheCpu) {
       {"--ortho", "--pixel-lod", "--shadows"}};
   int encodings = 0;
   for (NodeEncoding e : kNodeEncodings) {
+    if (kSanitized && e != NodeEncoding::kSvdag && e != NodeEncoding::kSymmetricCross) continue;
     WriteOptions w;
     w.encoding = e;
     const std::string scene = dir.file(std::string(encodingName(e)) + ".lsvdag");
@@ -1070,7 +1078,7 @@ TEST(RenderCli, GpuWritesTheSamePictureAsTheCpu) {
     }
     ++encodings;
   }
-  EXPECT_EQ(encodings, 5);
+  EXPECT_EQ(encodings, kSanitized ? 2 : 5);
   // --compare on the GPU: a scene without the pillar.
   std::vector<Voxel> less;
   for (const Voxel& v : goldenVoxels())
