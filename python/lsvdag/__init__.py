@@ -53,15 +53,20 @@ class Hits(_NamedTuple):
 
     hit: bool (N,), whether the ray met a solid cell.
     t: float64 (N,), the ray parameter where it enters the cell (inf without a hit).
-    cell: uint32 (N, 3), the cell met, in cells of the level of detail.
+    cell: uint32 (N, 3), the cell met, in cells of its level of detail `lod`.
     normal: int8 (N, 3), the outward normal of the face entered (zeros when the
     ray starts inside the cell or there is no hit).
+    lod: int8 (N,), the level of detail of the cell: the cast's, or coarser where
+    the ray's cone stopped it (0 without a hit).
+    shadowed: bool (N,), with shadows=True: the hit's shadow ray met a solid cell.
     """
 
     hit: _np.ndarray
     t: _np.ndarray
     cell: _np.ndarray
     normal: _np.ndarray
+    lod: _np.ndarray
+    shadowed: _np.ndarray
 
 
 def open(path, lod=0, levels=0, threads=0, progress=None):  # noqa: A001 (as io.open)
@@ -103,16 +108,22 @@ def from_dense(occupancy, voxel_size=1.0, origin=(0.0, 0.0, 0.0), threads=0):
     return from_voxels(coords, levels, voxel_size, origin, threads)
 
 
-def _cast_rays(self, origins, directions, lod=0, t_min=0.0, t_max=1e300, threads=0):
+def _cast_rays(self, origins, directions, lod=0, t_min=0.0, t_max=1e300, threads=0,
+               cone_width=0.0, cone_spread=0.0, shadows=False, to_light=(0.0, 1.0, 0.0)):
     """The first solid cell at level of detail `lod` along each ray
     origin + t * direction, t in [t_min, t_max], in voxel coordinates.
 
     `origins` is (N, 3); `directions` is (N, 3), or one direction for all
     rays. Cast on `threads` threads (0: all cores) with the GIL released.
-    Returns Hits(hit, t, cell, normal) as numpy arrays.
+    A cone gives each ray its own level of detail: the walk stops at a cube of
+    side s entered at t when s <= cone_width + cone_spread * t (Hits.lod says
+    where). With shadows=True each hit casts one shadow ray towards `to_light`
+    (lsvdag::shadowRay) and Hits.shadowed says whether it met a solid cell.
+    Returns Hits(hit, t, cell, normal, lod, shadowed) as numpy arrays.
     """
-    d = _lsvdag.View._cast_rays_native(self, origins, directions, lod, t_min, t_max, threads)
-    return Hits(d["hit"], d["t"], d["cell"], d["normal"])
+    d = _lsvdag.View._cast_rays_native(self, origins, directions, lod, t_min, t_max, threads,
+                                       cone_width, cone_spread, shadows, list(to_light))
+    return Hits(d["hit"], d["t"], d["cell"], d["normal"], d["lod"], d["shadowed"])
 
 
 def _iter_voxels(self, lod=0, chunk=1 << 20):

@@ -22,6 +22,8 @@ class Hits(NamedTuple):
     t: npt.NDArray[np.float64]
     cell: npt.NDArray[np.uint32]
     normal: npt.NDArray[np.int8]
+    lod: npt.NDArray[np.int8]
+    shadowed: npt.NDArray[np.bool_]
 
 class View:
     @property
@@ -45,7 +47,9 @@ class View:
     def iter_voxels(self, lod: int = 0, chunk: int = ...) -> Iterator[npt.NDArray[np.uint32]]: ...
     def occupied_box(self, lod: int = 0) -> Dict[str, Tuple[int, int, int]]: ...
     def cast_rays(self, origins: npt.ArrayLike, directions: npt.ArrayLike, lod: int = 0,
-                  t_min: float = 0.0, t_max: float = 1e300, threads: int = 0) -> Hits: ...
+                  t_min: float = 0.0, t_max: float = 1e300, threads: int = 0,
+                  cone_width: float = 0.0, cone_spread: float = 0.0, shadows: bool = False,
+                  to_light: Sequence[float] = (0.0, 1.0, 0.0)) -> Hits: ...
     def voxel_to_world(self, points: npt.ArrayLike) -> npt.NDArray[np.float64]: ...
     def world_to_voxel(self, points: npt.ArrayLike) -> npt.NDArray[np.float64]: ...
 

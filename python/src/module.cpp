@@ -244,8 +244,17 @@ struct View {
   // Rays in voxel coordinates; hits as arrays. Cast in slices, with Ctrl-C
   // seen between them.
   py::dict castRays(const py::handle& origins, const py::handle& directions, int lod, double tMin,
-                    double tMax, int threads) const {
+                    double tMax, int threads, double coneWidth, double coneSpread, bool shadows,
+                    const std::vector<double>& toLight) const {
     checkLod(lod);
+    if (!(std::isfinite(coneWidth) && coneWidth >= 0) ||
+        !(std::isfinite(coneSpread) && coneSpread >= 0)) {
+      throw py::value_error("cone_width and cone_spread must be finite and not negative");
+    }
+    if (toLight.size() != 3 || !std::isfinite(toLight[0]) || !std::isfinite(toLight[1]) ||
+        !std::isfinite(toLight[2]) || (toLight[0] == 0 && toLight[1] == 0 && toLight[2] == 0)) {
+      throw py::value_error("to_light must be three finite numbers, not all zero");
+    }
     const Vectors o = asRows<Vectors>(origins, "origins");
     const Vectors d = asRows<Vectors>(directions, "directions");
     const py::ssize_t n = o.shape(0);
@@ -259,6 +268,8 @@ struct View {
     py::array_t<double> t(n);
     py::array_t<uint32_t> cell({n, py::ssize_t{3}});
     py::array_t<int8_t> normal({n, py::ssize_t{3}});
+    py::array_t<int8_t> hitLod(n);
+    py::array_t<bool> shadowed(n);
     bool corrupt = false;
     const double* po = o.data();
     const double* pd = d.data();
@@ -266,9 +277,13 @@ struct View {
     double* pt = t.mutable_data();
     uint32_t* pc = cell.mutable_data();
     int8_t* pn = normal.mutable_data();
+    int8_t* pl = hitLod.mutable_data();
+    bool* ps = shadowed.mutable_data();
     RayCastOptions options;
     options.lod = lod;
     options.threads = threads;
+    options.shadows = shadows;
+    options.toLight = {toLight[0], toLight[1], toLight[2]};
     constexpr py::ssize_t kSlice = py::ssize_t{1} << 18;
     std::vector<Ray> rays;
     std::vector<RayHit> hits;
@@ -285,6 +300,8 @@ struct View {
           ray.direction = {pd[3 * dr], pd[3 * dr + 1], pd[3 * dr + 2]};
           ray.tMin = tMin;
           ray.tMax = tMax;
+          ray.coneWidth = coneWidth;
+          ray.coneSpread = coneSpread;
         }
         view.castRays(rays.data(), size_t(count), hits.data(), options);
         for (py::ssize_t i = 0; i < count; ++i) {
@@ -292,6 +309,8 @@ struct View {
           const py::ssize_t r = begin + i;
           ph[r] = h.hit;
           pt[r] = h.hit ? h.t : std::numeric_limits<double>::infinity();
+          pl[r] = int8_t(h.lod);
+          ps[r] = h.shadowed;
           for (int k = 0; k < 3; ++k) {
             pc[3 * r + k] = h.cell[size_t(k)];
             pn[3 * r + k] = int8_t(h.normal[size_t(k)]);
@@ -310,6 +329,8 @@ struct View {
     out["t"] = t;
     out["cell"] = cell;
     out["normal"] = normal;
+    out["lod"] = hitLod;
+    out["shadowed"] = shadowed;
     return out;
   }
 
@@ -566,7 +587,8 @@ PYBIND11_MODULE(_lsvdag, m) {
       .def("occupied_box", &View::occupiedBox, py::arg("lod") = 0)
       .def("cast_rays", &View::castRays, py::arg("origins"), py::arg("directions"),
            py::arg("lod") = 0, py::arg("t_min") = 0.0, py::arg("t_max") = 1e300,
-           py::arg("threads") = 0)
+           py::arg("threads") = 0, py::arg("cone_width") = 0.0, py::arg("cone_spread") = 0.0,
+           py::arg("shadows") = false, py::arg("to_light") = std::vector<double>{0, 1, 0})
       .def("voxel_to_world",
            [](const View& v, const py::handle& p) { return v.transformPoints(p, true); })
       .def("world_to_voxel",

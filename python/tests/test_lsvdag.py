@@ -169,6 +169,40 @@ def test_cast_rays_meets_the_first_solid_voxel_of_each_row():
             assert np.isinf(hits.t[i])
 
 
+def test_a_cone_gives_each_ray_its_level_of_detail():
+    """A constant cone width w stops the walk at cells of 2^floor(log2 w):
+    the hits of a cast at that lod, with Hits.lod saying so."""
+    rng = np.random.default_rng(5)
+    v = lsvdag.from_dense(rng.random((32, 32, 32)) < 0.02).view()
+    origins = rng.uniform(-8, 40, (500, 3))
+    directions = rng.uniform(0, 32, (500, 3)) - origins
+    for k in range(4):
+        plain = v.cast_rays(origins, directions, lod=k)
+        coned = v.cast_rays(origins, directions, cone_width=1.5 * 2 ** k)
+        assert (coned.hit == plain.hit).all() and plain.hit.sum() > 0
+        assert (coned.lod[coned.hit] == k).all()
+        assert (coned.cell == plain.cell).all() and (coned.t == plain.t).all()
+    spread = v.cast_rays(origins, directions, cone_spread=3.0)  # directions are ~30 long
+    assert (spread.lod[spread.hit] > 0).any()
+
+
+def test_shadow_rays_find_what_hides_the_light():
+    """A floor with a roof over part of it, lit from above: the floor under
+    the roof is in shadow, beside it lit."""
+    floor = [[x, 0, z] for x in range(32) for z in range(32)]
+    roof = [[x, 10, z] for x in range(8, 16) for z in range(8, 16)]
+    v = lsvdag.from_voxels(floor + roof, 5).view()
+    origins = [[4.5, 5.5, 12.5], [12.5, 5.5, 12.5], [20.5, 5.5, 12.5]]
+    hits = v.cast_rays(origins, [0.0, -1.0, 0.0], shadows=True, to_light=(0.0, 1.0, 0.0))
+    assert hits.hit.all()
+    assert list(hits.shadowed) == [False, True, False]
+    assert not v.cast_rays(origins, [0.0, -1.0, 0.0]).shadowed.any()
+    with pytest.raises(ValueError, match="to_light must be three finite numbers"):
+        v.cast_rays(origins, [0.0, -1.0, 0.0], shadows=True, to_light=(0.0, 0.0, 0.0))
+    with pytest.raises(ValueError, match="cone_width and cone_spread"):
+        v.cast_rays(origins, [0.0, -1.0, 0.0], cone_spread=-1.0)
+
+
 def test_camera_rays_are_the_rays_lsvdag_render_casts(tmp_path, knot):
     """The rays without a hit are exactly the background pixels of the
     picture lsvdag-render draws with the same camera."""
