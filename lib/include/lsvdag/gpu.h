@@ -58,9 +58,9 @@ struct GpuOptions {
 /// Movable, not copyable; not for concurrent use (one per thread).
 class LSVDAG_API GpuRayCaster {
  public:
-  /// Uploads `view`'s node section (DagView::nodeSection(); the view must
-  /// outlive nothing: the caster keeps its own copy on the device) and builds
-  /// the pipeline of its encoding. Fails with kInvalidArgument for a view of
+  /// Uploads `view`'s node section (DagView::nodeSection()) and builds the
+  /// pipeline of its encoding. The caster keeps its own copy of the section
+  /// on the device: the view may go before the caster. Fails with kInvalidArgument for a view of
   /// a Dag or bad options, kOutOfRange when the section is larger than the
   /// device's buffers, kUnsupportedFormat without a usable device, kIoError
   /// when Vulkan fails.
