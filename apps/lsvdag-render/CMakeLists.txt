@@ -1,5 +1,5 @@
 find_package(PNG REQUIRED)
-add_executable(lsvdag-render main.cpp camera.cpp png_writer.cpp)
+add_executable(lsvdag-render main.cpp camera.cpp caster.cpp png_writer.cpp)
 target_link_libraries(lsvdag-render PRIVATE lsvdag::lsvdag lsvdag_app_input PNG::PNG
                                             $<BUILD_INTERFACE:lsvdag_warnings>)
 # The library's atomic file replacement (lib/src/core/file_io.h), as the tests use it.

@@ -21,6 +21,7 @@
 #include "CLI/CLI.hpp"
 #include "app_support.h"
 #include "camera.h"
+#include "caster.h"
 #include "core/file_io.h"
 #include "core/text.h"
 #include "input_options.h"
@@ -28,9 +29,6 @@
 #include "lsvdag/io/scene_io.h"
 #include "lsvdag/view.h"
 #include "png_writer.h"
-#if LSVDAG_RENDER_GPU
-#include "lsvdag/gpu.h"
-#endif
 
 namespace {
 
@@ -186,7 +184,7 @@ struct Options {
   int refcountHeight = -1;  // -1: max(2, lod + 1)
   bool stats = false, quiet = false, force = false;
   bool shadows = false, pixelLod = false;
-  bool gpu = false, gpuList = false;
+  bool gpu = false;
   int gpuDevice = -1;
   app::InputOptions in;  // how a mesh or .vdb input is built
 };
@@ -309,66 +307,6 @@ const char* kDescription =
     "levels differ, 2 usage error, 130 interrupted (Ctrl-C). On failure no file is left at\n"
     "the output path.";
 
-// --gpu-list: the devices lsvdag::gpu can use, one per line.
-int listGpus(const std::string& program) {
-#if LSVDAG_RENDER_GPU
-  Result<std::vector<GpuDevice>> devices = gpuDevices();
-  if (!devices) return app::fail(program, devices.status());
-  if (devices->empty()) {
-    std::cerr << program << ": no Vulkan device with double-precision floats and 64-bit integers "
-              << "in shaders\n";
-    return app::kExitFailure;
-  }
-  for (const GpuDevice& d : *devices) {
-    std::cout << d.index << ": " << d.name << (d.software ? " (software)" : "") << ", Vulkan "
-              << d.driver << ", buffers up to " << d.maxBufferBytes << " bytes\n";
-  }
-  return app::kExitOk;
-#else
-  std::cerr << program << ": built without lsvdag::gpu (libvulkan-dev and glslang-tools)\n";
-  return app::kExitFailure;
-#endif
-}
-
-// Casts a batch on the CPU, or with --gpu on the device.
-struct Caster {
-  const DagView* view = nullptr;
-#if LSVDAG_RENDER_GPU
-  std::optional<GpuRayCaster> gpu;
-#endif
-  Status cast(const Ray* rays, size_t count, RayHit* hits, const RayCastOptions& options) {
-#if LSVDAG_RENDER_GPU
-    if (gpu) return gpu->castRays(rays, count, hits, options);
-#endif
-    view->castRays(rays, count, hits, options);
-    return Status::ok();
-  }
-  std::string deviceName() const {
-#if LSVDAG_RENDER_GPU
-    if (gpu) return gpu->device().name;
-#endif
-    return "cpu";
-  }
-};
-
-Result<Caster> makeCaster(const DagView& view, const Options& o, const std::string& path) {
-  Caster c;
-  c.view = &view;
-#if LSVDAG_RENDER_GPU
-  if (o.gpu) {
-    GpuOptions g;
-    g.device = o.gpuDevice;
-    Result<GpuRayCaster> gpu = GpuRayCaster::create(view, g);
-    if (!gpu) return Status(gpu.status().code(), path + ": " + gpu.status().message());
-    c.gpu.emplace(std::move(gpu).value());
-  }
-#else
-  static_cast<void>(o);
-  static_cast<void>(path);
-#endif
-  return c;
-}
-
 }  // namespace
 
 static int mainBody(int argc, char** argv) {
@@ -424,8 +362,7 @@ static int mainBody(int argc, char** argv) {
                  "With --gpu: the device's index in --gpu-list (default: the first GPU, else the "
                  "software one)")
       ->check(CLI::Range(0, 1023));
-  app.add_flag("--gpu-list", o.gpuList,
-               "List the Vulkan devices --gpu can use, with their index, and exit");
+  app.add_flag("--gpu-list", "List the Vulkan devices --gpu can use, with their index, and exit");
   app.add_flag("--stats", o.stats, "Print the rays cast, seconds and rays/s (even with -q)");
   app.add_flag("-q,--quiet", o.quiet, "No summary line, no progress bar");
   app.set_version_flag("--version", app::versionLine(program));
@@ -459,23 +396,7 @@ static int mainBody(int argc, char** argv) {
   if (app.count("--refcount-height") > 0 && mode != ColorMode::kRefcount)
     return usage(program, "--refcount-height needs --color refcount");
   if (app.count("--gpu-device") > 0 && !o.gpu) return usage(program, "--gpu-device needs --gpu");
-#if LSVDAG_RENDER_GPU
-  if (o.gpu && o.gpuDevice >= 0) {
-    // An index past the devices is a value out of range: a usage error.
-    Result<std::vector<GpuDevice>> devices = gpuDevices();
-    if (devices && o.gpuDevice >= static_cast<int>(devices->size())) {
-      return usage(program, "--gpu-device " + std::to_string(o.gpuDevice) + ": there are " +
-                                std::to_string(devices->size()) +
-                                " usable devices (lsvdag-render --gpu-list)");
-    }
-  }
-#else
-  if (o.gpu) {
-    return usage(program,
-                 "--gpu: this lsvdag-render was built without lsvdag::gpu (it needs Vulkan's "
-                 "headers, libvulkan-dev, and glslangValidator, glslang-tools)");
-  }
-#endif
+  if (const std::string m = gpuUsageError(o.gpu, o.gpuDevice); !m.empty()) return usage(program, m);
   if (app.count("--ortho-width") > 0) {
     if (!o.ortho) return usage(program, "--ortho-width needs --ortho");
     if (!(std::isfinite(o.orthoWidth) && o.orthoWidth > 0)) {
@@ -584,11 +505,11 @@ static int mainBody(int argc, char** argv) {
   cast.shadows = o.shadows;
   cast.toLight = shader.light;  // world and voxel directions agree (a scale and a shift)
   RayCastOptions castOther{o.lod, o.threads};
-  Result<Caster> caster = makeCaster(*view, o, o.input);
+  Result<Caster> caster = Caster::make(*view, o.gpu, o.gpuDevice, o.input);
   if (!caster) return app::fail(program, caster.status());
   std::optional<Caster> otherCaster;
   if (other) {
-    Result<Caster> c = makeCaster(*other, o, o.compare);
+    Result<Caster> c = Caster::make(*other, o.gpu, o.gpuDevice, o.compare);
     if (!c) return app::fail(program, c.status());
     otherCaster.emplace(std::move(c).value());
   }
@@ -629,15 +550,12 @@ static int mainBody(int argc, char** argv) {
     }
     const size_t castCount = count * perPixel;
     const Clock::time_point start = Clock::now();
-    if (Status s = caster->cast(rays.data(), castCount, hits.data(), cast); !s) {
+    Status traced = caster->cast(rays.data(), castCount, hits.data(), cast);
+    if (traced.isOk() && other)
+      traced = otherCaster->cast(rays.data(), castCount, otherHits.data(), castOther);
+    if (!traced) {
       bar.finish();
-      return app::fail(program, Status(s.code(), o.input + ": " + s.message()));
-    }
-    if (other) {
-      if (Status s = otherCaster->cast(rays.data(), castCount, otherHits.data(), castOther); !s) {
-        bar.finish();
-        return app::fail(program, Status(s.code(), o.compare + ": " + s.message()));
-      }
+      return app::fail(program, traced);
     }
     traceSeconds += std::chrono::duration<double>(Clock::now() - start).count();
     raysCast += other ? 2 * castCount : castCount;

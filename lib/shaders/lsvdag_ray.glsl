@@ -50,33 +50,34 @@ struct LsvdagFrame {
   uint next;    // count (bits 0-3), visited (bits 4-7)
 };
 
-// The ray's slabs of the cube of side `side` at `corner`, met within
-// [tMin, tMax]: sets its entry t and entry axis.
-bool cubeMeets(LsvdagRay r, dvec3 lo, double side, out double enter, out int axis) {
-  double e0, x0, e1, x1, e2, x2;
-  slabOf(r.origin[0], r.direction[0], lo.x, lo.x + side, e0, x0);
-  slabOf(r.origin[1], r.direction[1], lo.y, lo.y + side, e1, x1);
-  slabOf(r.origin[2], r.direction[2], lo.z, lo.z + side, e2, x2);
-  double t0 = e0, t1 = x0;
-  int a = 0;
-  if (e1 > t0) {
-    t0 = e1;
-    a = 1;
+// Whether the cube whose slabs along the axes are [es[a], xs[a]] meets the
+// ray within [tMin, tMax]; sets its entry t and entry axis (the C++ walk's
+// `meets`).
+bool slabsMeet(LsvdagRay r, double es[3], double xs[3], out double enter, out int axis) {
+  double t0 = es[0], t1 = xs[0];
+  int ax = 0;
+  for (int k = 1; k < 3; ++k) {
+    if (es[k] > t0) {
+      t0 = es[k];
+      ax = k;
+    }
+    t1 = minOf(t1, xs[k]);
   }
-  t1 = minOf(t1, x1);
-  if (e2 > t0) {
-    t0 = e2;
-    a = 2;
-  }
-  t1 = minOf(t1, x2);
   enter = t0;
-  axis = a;
+  axis = ax;
   return t0 < t1 && t1 > r.tMin && maxOf(t0, r.tMin) <= minOf(t1, r.tMax);
 }
 
-// The slabs of child c of a cube: the lower or upper half along each axis,
-// with the bounds computed as the C++ walk computes them (lo, mid = lo +
-// half, hi = mid + half).
+// The scene cube [0, side)^3.
+bool sceneMeets(LsvdagRay r, double side, out double enter, out int axis) {
+  double es[3], xs[3];
+  for (int a = 0; a < 3; ++a) slabOf(r.origin[a], r.direction[a], 0.0LF, side, es[a], xs[a]);
+  return slabsMeet(r, es, xs, enter, axis);
+}
+
+// Child c of a cube: the lower or upper half along each axis, with the
+// bounds computed as the C++ walk computes them (lo, mid = lo + half,
+// hi = mid + half).
 bool childMeets(LsvdagRay r, uvec3 corner, uint halfSide, uint c, out double enter, out int axis) {
   const double h = double(halfSide);
   double es[3], xs[3];
@@ -90,18 +91,7 @@ bool childMeets(LsvdagRay r, uvec3 corner, uint halfSide, uint c, out double ent
       slabOf(r.origin[a], r.direction[a], mid, hi, es[a], xs[a]);
     }
   }
-  double t0 = es[0], t1 = xs[0];
-  int ax = 0;
-  for (int k = 1; k < 3; ++k) {
-    if (es[k] > t0) {
-      t0 = es[k];
-      ax = k;
-    }
-    t1 = minOf(t1, xs[k]);
-  }
-  enter = t0;
-  axis = ax;
-  return t0 < t1 && t1 > r.tMin && maxOf(t0, r.tMin) <= minOf(t1, r.tMax);
+  return slabsMeet(r, es, xs, enter, axis);
 }
 
 // The stored octant of scene octant o of a reference with transform t.
@@ -137,7 +127,7 @@ LsvdagResult castRay(LsvdagRay r, int H) {
   // The item being visited.
   double enter;
   int axis;
-  if (!cubeMeets(r, dvec3(0.0LF), double(1u << levels), enter, axis)) return result;
+  if (!sceneMeets(r, double(1u << levels), enter, axis)) return result;
   if (H >= levels && params.voxels == 0u) return result;
   uint64_t payload = uint64_t(cursorRoot());
   uvec3 corner = uvec3(0u);

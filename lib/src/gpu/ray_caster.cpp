@@ -1,7 +1,8 @@
 // GpuRayCaster: the shaders of lib/shaders/ run through Vulkan compute, as an
 // engine would run them: the view's node section uploaded as it is, the
 // level table in a uniform buffer, rays and hits in storage buffers
-// (docs/gpu.md). Only the public API of the view is used.
+// (docs/gpu.md). Of the view it uses the public API, and cast_options.h for
+// what a cast's lod and node height mean.
 #include "lsvdag/gpu.h"
 
 #include <vulkan/vulkan.h>
@@ -13,6 +14,7 @@
 
 #include "gpu/level_rows.h"
 #include "gpu/spirv.h"
+#include "view/cast_options.h"
 
 namespace lsvdag {
 
@@ -535,7 +537,7 @@ Status GpuRayCaster::castRays(const Ray* rays, size_t count, RayHit* hits,
   Impl& v = *impl_;
   v.seconds = 0;
   if (count == 0) return Status::ok();
-  const int H = std::clamp(options.lod, v.finestLod, v.levels);
+  const int H = detail::servedLod(options.lod, v.finestLod, v.levels);
   PushConstants pc{};
   for (size_t a = 0; a < 3; ++a) pc.toLight[a] = options.toLight[a];
   pc.lod = H;
@@ -543,7 +545,7 @@ Status GpuRayCaster::castRays(const Ray* rays, size_t count, RayHit* hits,
   pc.voxels = v.voxels > 0 ? 1 : 0;
   // As DagView::castRays(): a node height the view serves, at or above the lod.
   const int g = options.nodeHeight;
-  pc.nodeHeight = g >= H && g >= std::max(kLeafHeight, v.finestLod + 1) && g <= v.levels ? g : -1;
+  pc.nodeHeight = detail::namesNodesOf(g, H, v.finestLod, v.levels) ? g : -1;
   pc.shadows = options.shadows ? 1 : 0;
   pc.crossCount = v.crossCount;
   std::vector<GpuHit> out(std::min(count, v.raysPerDispatch));

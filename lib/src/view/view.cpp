@@ -20,6 +20,7 @@
 #include "core/parallel.h"
 #include "dag/cursor.h"
 #include "lsvdag/encoding.h"
+#include "view/cast_options.h"
 #include "view/file_nodes.h"
 #include "view/traversal.h"
 
@@ -35,7 +36,7 @@ struct DagView::Impl {
   detail::FileNodes file;  // openFile(), fromEncoded()
   std::optional<Dag> dag;  // fromDag()
 
-  int clampLod(int lod) const { return std::clamp(lod, finestLod, levels); }
+  int clampLod(int lod) const { return detail::servedLod(lod, finestLod, levels); }
   detail::SceneShape shape() const { return {levels, voxels}; }
 
   // Calls f(cursor) with the cursor the view serves from: once per query.
@@ -193,8 +194,7 @@ VoxelBox DagView::occupiedBox(int lod) const {
 uint64_t DagView::nodeAt(uint32_t x, uint32_t y, uint32_t z, int height) const {
   const Impl& v = *impl_;
   const int L = v.levels;
-  if (v.voxels == 0 || height < std::max(kLeafHeight, v.finestLod + 1) || height > L)
-    return kNoNode;
+  if (v.voxels == 0 || height < detail::lowestNodeHeight(v.finestLod) || height > L) return kNoNode;
   if ((x >> L) != 0 || (y >> L) != 0 || (z >> L) != 0) return kNoNode;
   return v.withCursor(
       [&](const auto& cursor) { return detail::nodeAtHeight(cursor, L, x, y, z, height); });
@@ -202,7 +202,7 @@ uint64_t DagView::nodeAt(uint32_t x, uint32_t y, uint32_t z, int height) const {
 
 Result<std::vector<NodeCount>> DagView::referenceCounts(int height) const {
   const Impl& v = *impl_;
-  const int lowest = std::max(kLeafHeight, v.finestLod + 1);
+  const int lowest = detail::lowestNodeHeight(v.finestLod);
   if (height < lowest || height > v.levels) {
     return invalidArgument("reference counts of height " + std::to_string(height) +
                            ": the view serves heights " + std::to_string(lowest) + " to " +
@@ -264,7 +264,7 @@ void DagView::castRays(const Ray* rays, size_t count, RayHit* hits,
   const int H = v.clampLod(options.lod);
   // The node of options.nodeHeight holding a hit cell: from the cell's first voxel.
   const int g = options.nodeHeight;
-  const bool nodes = g >= H && g >= std::max(kLeafHeight, v.finestLod + 1) && g <= v.levels;
+  const bool nodes = detail::namesNodesOf(g, H, v.finestLod, v.levels);
   auto nodeOf = [&](const auto& cursor, const RayHit& hit) {
     return detail::nodeAtHeight(cursor, v.levels, hit.cell[0] << hit.lod, hit.cell[1] << hit.lod,
                                 hit.cell[2] << hit.lod, g);
