@@ -15,3 +15,9 @@ target_link_libraries(lsvdag_voxelizer_spans_tests PRIVATE lsvdag_test_support l
                       GTest::gtest_main $<BUILD_INTERFACE:lsvdag_warnings>)
 target_include_directories(lsvdag_voxelizer_spans_tests PRIVATE ${PROJECT_SOURCE_DIR}/lib/src)
 gtest_discover_tests(lsvdag_voxelizer_spans_tests TEST_PREFIX "build." DISCOVERY_TIMEOUT 60)
+
+add_executable(lsvdag_distributed_tests distributed_test.cpp)
+target_link_libraries(lsvdag_distributed_tests PRIVATE lsvdag_test_support lsvdag::lsvdag
+                      GTest::gtest_main $<BUILD_INTERFACE:lsvdag_warnings>)
+target_include_directories(lsvdag_distributed_tests PRIVATE ${PROJECT_SOURCE_DIR}/lib/src)
+gtest_discover_tests(lsvdag_distributed_tests TEST_PREFIX "build." DISCOVERY_TIMEOUT 60)

@@ -1,6 +1,6 @@
 # Helpers shared by the test suites: an independent brute-force voxelizer,
 # voxel-set and Dag comparison, deterministic random numbers, temp dirs.
-add_library(lsvdag_test_support STATIC gltf_writer.cpp reference_voxelizer.cpp test_support.cpp
+add_library(lsvdag_test_support STATIC gltf_writer.cpp reference_voxelizer.cpp test_support.cpp thread_communicator.cpp
                                        run_app.cpp)
 target_include_directories(lsvdag_test_support PUBLIC ${PROJECT_SOURCE_DIR}/tests
                                                       ${PROJECT_SOURCE_DIR}/lib/src)

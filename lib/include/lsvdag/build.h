@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "lsvdag/api.h"
+#include "lsvdag/communicator.h"
 #include "lsvdag/dag.h"
 #include "lsvdag/progress.h"
 #include "lsvdag/status.h"
@@ -53,6 +54,11 @@ struct BuildStats {
   uint64_t spillBytes = 0;  // compressed bytes written to spill files
   uint64_t spillRuns = 0;   // runs of the level tables written to disk
   int chunkLevels = 0;      // the chunk size C used
+  /// A build across ranks (BuildOptions::communicator): the ranks, and the
+  /// bytes they sent one another to merge their tables. spillBytes and
+  /// spillRuns are then the sums over the ranks. On one process: 1 and 0.
+  int ranks = 1;
+  uint64_t sentBytes = 0;
 };
 
 struct BuildOptions {
@@ -73,6 +79,14 @@ struct BuildOptions {
   /// Directory for spill files; empty: $TMPDIR, or /tmp. Spill files are
   /// named lsvdag-spill-XXXXXX and removed whether the build succeeds or not.
   std::string tmpDir;
+  /// A build across processes (docs/distributed.md): every rank of the
+  /// communicator calls buildDag() with the same source and options, each
+  /// builds the chunks of one Morton range, and the ranks merge their level
+  /// tables through the communicator. Rank 0 returns the scene's Dag, equal
+  /// to a build in one process; the other ranks return an empty Dag. Every
+  /// rank returns the same status. memoryLimit applies to each rank. Null:
+  /// this process builds alone.
+  Communicator* communicator = nullptr;
 };
 
 /// A build's output: the scene and what building it cost. (Every operation

@@ -1,1 +1,1 @@
-target_sources(lsvdag_builder PRIVATE build.cpp level_tables.cpp voxel_list_source.cpp mesh_source.cpp)
+target_sources(lsvdag_builder PRIVATE build.cpp distributed.cpp level_tables.cpp voxel_list_source.cpp mesh_source.cpp)

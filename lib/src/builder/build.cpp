@@ -9,6 +9,7 @@
 #include <thread>
 
 #include "builder/chunk_builder.h"
+#include "builder/distributed.h"
 #include "builder/level_tables.h"
 #include "core/bits.h"
 
@@ -42,55 +43,39 @@ Status checkBricks(const std::vector<LeafEntry>& bricks, uint64_t limit, uint64_
   return Status::ok();
 }
 
-}  // namespace
-
-Result<BuildResult> buildDag(VoxelSource& source, const BuildOptions& options) {
-  const int L = source.levels();
-  if (L < kMinLevels || L > kMaxLevels) {
-    return invalidArgument("levels " + std::to_string(L) + " outside [" +
-                           std::to_string(kMinLevels) + ", " + std::to_string(kMaxLevels) + "]");
-  }
-  int threads = options.threads > 0
-                    ? options.threads
-                    : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
-  int C = options.chunkLevels;
-  if (C == 0) {
-    C = std::min(L, 9);
-    // Each worker's dense brick buffer is 8 · 8^(C-2) bytes (16 MiB at C = 9).
-    auto buffers = [&](int c) { return static_cast<uint64_t>(threads) << (3 * (c - 2) + 3); };
-    while (options.memoryLimit > 0 && C > 6 && buffers(C) > options.memoryLimit / 8) --C;
-  }
-  if (C < 3 || C > L) {
-    return invalidArgument("chunk levels " + std::to_string(C) + " outside [3, " +
-                           std::to_string(L) + "]");
-  }
-  LSVDAG_ASSIGN_OR_RETURN(std::vector<uint64_t> chunks, source.prepare(C));
+// Checks the chunk codes prepare() returned.
+Status checkChunks(const std::vector<uint64_t>& chunks, int L, int C) {
   const uint64_t chunkLimit = 1ULL << (3 * (L - C));
   for (size_t i = 0; i < chunks.size(); ++i) {
     if (chunks[i] >= chunkLimit || (i > 0 && chunks[i] <= chunks[i - 1])) {
       return internalError("voxel source listed chunks out of order or out of range");
     }
   }
+  return Status::ok();
+}
+
+Result<std::unique_ptr<detail::LevelTables>> makeTables(int L, int C, const BuildOptions& options) {
+  if (options.memoryLimit == 0) return detail::makeInMemoryLevelTables(L, C);
+  detail::SpillOptions spill;
+  // An eighth for the run of level tables in RAM, and a sixteenth for each
+  // of the merge's two sorts; the rest is for the chunk workers and the
+  // result, which grows to the size of the scene's Dag.
+  spill.budgetBytes = std::max<uint64_t>(options.memoryLimit / 8, 1);
+  spill.sortBytes = std::max<uint64_t>(options.memoryLimit / 16, 1);
+  spill.tmpDir = options.tmpDir;
+  spill.progress = options.progress;
+  return detail::makeSpillingLevelTables(L, C, std::move(spill));
+}
+
+// Builds `chunks` (ascending Morton codes) into `tables` on `threads`
+// threads, in Morton order, and appends the non-empty ones to `nonEmpty`.
+Status buildChunks(VoxelSource& source, const std::vector<uint64_t>& chunks, int C, int threads,
+                   detail::LevelTables& tables, const BuildOptions& options,
+                   std::vector<uint64_t>& nonEmpty) {
   const uint64_t brickLimit = 1ULL << (3 * (C - 2));
   threads = static_cast<int>(
       std::min<size_t>(static_cast<size_t>(threads), std::max<size_t>(chunks.size(), 1)));
-
-  std::unique_ptr<detail::LevelTables> tables;
-  if (options.memoryLimit > 0) {
-    detail::SpillOptions spill;
-    // An eighth for the run of level tables in RAM, and a sixteenth for each
-    // of the merge's two sorts; the rest is for the chunk workers and the
-    // result, which grows to the size of the scene's Dag.
-    spill.budgetBytes = std::max<uint64_t>(options.memoryLimit / 8, 1);
-    spill.sortBytes = std::max<uint64_t>(options.memoryLimit / 16, 1);
-    spill.tmpDir = options.tmpDir;
-    spill.progress = options.progress;
-    LSVDAG_ASSIGN_OR_RETURN(tables, detail::makeSpillingLevelTables(L, C, std::move(spill)));
-  } else {
-    tables = detail::makeInMemoryLevelTables(L, C);
-  }
-  std::vector<uint64_t> nonEmptyChunks;
-  nonEmptyChunks.reserve(chunks.size());
+  nonEmpty.reserve(chunks.size());
   const uint64_t total = chunks.size();
   uint64_t voxels = 0;
   auto report = [&](uint64_t done) -> Status {
@@ -109,8 +94,8 @@ Result<BuildResult> buildDag(VoxelSource& source, const BuildOptions& options) {
       LSVDAG_RETURN_IF_ERROR(checkBricks(bricks, brickLimit, chunks[i]));
       if (!bricks.empty()) {
         voxels += brickVoxels(bricks);
-        LSVDAG_RETURN_IF_ERROR(tables->addChunk(builder.build(bricks)));
-        nonEmptyChunks.push_back(chunks[i]);
+        LSVDAG_RETURN_IF_ERROR(tables.addChunk(builder.build(bricks)));
+        nonEmpty.push_back(chunks[i]);
       }
       LSVDAG_RETURN_IF_ERROR(report(i + 1));
     }
@@ -199,8 +184,8 @@ Result<BuildResult> buildDag(VoxelSource& source, const BuildOptions& options) {
       } else if (!r.dag.empty()) {
         voxels += r.voxels;
         try {
-          failure = tables->addChunk(r.dag);
-          nonEmptyChunks.push_back(chunks[i]);
+          failure = tables.addChunk(r.dag);
+          nonEmpty.push_back(chunks[i]);
         } catch (const std::bad_alloc&) {
           failure = outOfMemory("merging chunk " + std::to_string(i));
         }
@@ -217,17 +202,123 @@ Result<BuildResult> buildDag(VoxelSource& source, const BuildOptions& options) {
     for (std::thread& t : pool) t.join();
     LSVDAG_RETURN_IF_ERROR(failure);
   }
+  return Status::ok();
+}
 
+// The levels above the chunks, over the chunk roots.
+void buildTop(const std::vector<uint64_t>& chunks, detail::MergedLevels& merged, int C, int L) {
+  std::vector<detail::KeyedId> top;
+  top.reserve(chunks.size());
+  for (size_t i = 0; i < chunks.size(); ++i) top.push_back({chunks[i], merged.chunkRoots[i]});
+  detail::buildUpward(top, C + 1, L, merged.dag);
+}
+
+// Every rank's chunk size; the smallest is used by all.
+Result<int> commonChunkLevels(Communicator& comm, int C) {
+  std::vector<uint64_t> mine(static_cast<size_t>(comm.size()), 0);
+  mine[static_cast<size_t>(comm.rank())] = static_cast<uint64_t>(C);
+  LSVDAG_ASSIGN_OR_RETURN(std::vector<uint64_t> all, detail::sumOverRanks(comm, mine));
+  uint64_t smallest = static_cast<uint64_t>(C);
+  for (uint64_t c : all) smallest = std::min(smallest, c);
+  return static_cast<int>(smallest);
+}
+
+// buildDag() on every rank of options.communicator.
+Result<BuildResult> buildAcrossRanks(VoxelSource& source, const BuildOptions& options, int L, int C,
+                                     int threads) {
+  Communicator& comm = *options.communicator;
+  const size_t ranks = static_cast<size_t>(comm.size());
+  const size_t rank = static_cast<size_t>(comm.rank());
+  LSVDAG_ASSIGN_OR_RETURN(C, commonChunkLevels(comm, C));
+  Result<std::vector<uint64_t>> prepared = source.prepare(C);
+  Status s = prepared.status();
+  if (s.isOk()) s = checkChunks(*prepared, L, C);
+  LSVDAG_RETURN_IF_ERROR(detail::agree(comm, s));
+
+  // This rank's Morton range: an equal share of the chunks.
+  const std::vector<uint64_t>& all = *prepared;
+  const size_t begin = all.size() * rank / ranks, end = all.size() * (rank + 1) / ranks;
+  const std::vector<uint64_t> mine(all.begin() + static_cast<std::ptrdiff_t>(begin),
+                                   all.begin() + static_cast<std::ptrdiff_t>(end));
+  std::vector<uint64_t> nonEmpty;
+  detail::MergedLevels local;
+  BuildStats own;
+  s = [&]() -> Status {
+    LSVDAG_ASSIGN_OR_RETURN(std::unique_ptr<detail::LevelTables> tables, makeTables(L, C, options));
+    LSVDAG_RETURN_IF_ERROR(buildChunks(source, mine, C, threads, *tables, options, nonEmpty));
+    LSVDAG_ASSIGN_OR_RETURN(local, tables->finish());
+    own = tables->stats();
+    return Status::ok();
+  }();
+  LSVDAG_RETURN_IF_ERROR(detail::agree(comm, s));
+
+  detail::SpillCounters counters;
+  detail::RankMergeOptions mo;
+  if (options.memoryLimit > 0) {
+    mo.sortBytes = std::max<uint64_t>(options.memoryLimit / 16, 1);
+    mo.tmpDir = detail::spillDirectory(options.tmpDir);
+    mo.counters = &counters;
+  }
+  LSVDAG_ASSIGN_OR_RETURN(detail::RankMerge merge,
+                          detail::mergeAcrossRanks(comm, std::move(local), nonEmpty, L, C, mo));
+  BuildResult result;
+  s = Status::ok();
+  if (rank == 0) {
+    if (merge.chunks.empty()) {
+      s = invalidInput("the scene is empty: no voxel is set");
+    } else {
+      buildTop(merge.chunks, merge.merged, C, L);
+      result.dag = std::move(merge.merged.dag.dag());
+      result.dag.levels = L;
+      result.dag.transform = source.transform();
+    }
+  }
+  LSVDAG_RETURN_IF_ERROR(detail::agree(comm, s));
+  LSVDAG_ASSIGN_OR_RETURN(std::vector<uint64_t> sums,
+                          detail::sumOverRanks(comm, {own.spillBytes + counters.bytes,
+                                                      own.spillRuns, merge.sentBytes}));
+  result.stats.spillBytes = sums[0];
+  result.stats.spillRuns = sums[1];
+  result.stats.sentBytes = sums[2];
+  result.stats.ranks = static_cast<int>(ranks);
+  result.stats.chunkLevels = C;
+  return result;
+}
+
+}  // namespace
+
+Result<BuildResult> buildDag(VoxelSource& source, const BuildOptions& options) {
+  const int L = source.levels();
+  if (L < kMinLevels || L > kMaxLevels) {
+    return invalidArgument("levels " + std::to_string(L) + " outside [" +
+                           std::to_string(kMinLevels) + ", " + std::to_string(kMaxLevels) + "]");
+  }
+  int threads = options.threads > 0
+                    ? options.threads
+                    : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  int C = options.chunkLevels;
+  if (C == 0) {
+    C = std::min(L, 9);
+    // Each worker's dense brick buffer is 8 · 8^(C-2) bytes (16 MiB at C = 9).
+    auto buffers = [&](int c) { return static_cast<uint64_t>(threads) << (3 * (c - 2) + 3); };
+    while (options.memoryLimit > 0 && C > 6 && buffers(C) > options.memoryLimit / 8) --C;
+  }
+  if (C < 3 || C > L) {
+    return invalidArgument("chunk levels " + std::to_string(C) + " outside [3, " +
+                           std::to_string(L) + "]");
+  }
+  if (options.communicator) return buildAcrossRanks(source, options, L, C, threads);
+  LSVDAG_ASSIGN_OR_RETURN(std::vector<uint64_t> chunks, source.prepare(C));
+  LSVDAG_RETURN_IF_ERROR(checkChunks(chunks, L, C));
+  LSVDAG_ASSIGN_OR_RETURN(std::unique_ptr<detail::LevelTables> tables, makeTables(L, C, options));
+  std::vector<uint64_t> nonEmptyChunks;
+  LSVDAG_RETURN_IF_ERROR(buildChunks(source, chunks, C, threads, *tables, options, nonEmptyChunks));
   if (nonEmptyChunks.empty()) return invalidInput("the scene is empty: no voxel is set");
   LSVDAG_ASSIGN_OR_RETURN(detail::MergedLevels merged, tables->finish());
   BuildResult result;
   result.stats = tables->stats();
   result.stats.chunkLevels = C;
-  std::vector<detail::KeyedId> top;
-  top.reserve(nonEmptyChunks.size());
-  for (size_t i = 0; i < nonEmptyChunks.size(); ++i)
-    top.push_back({nonEmptyChunks[i], merged.chunkRoots[i]});
-  detail::buildUpward(top, C + 1, L, merged.dag);
+  buildTop(nonEmptyChunks, merged, C, L);
   result.dag = std::move(merged.dag.dag());
   result.dag.levels = L;
   result.dag.transform = source.transform();

@@ -4,6 +4,7 @@
 #include <type_traits>
 #include <utility>
 
+#include "builder/merge_records.h"
 #include "core/spill_file.h"
 
 namespace lsvdag::detail {
@@ -66,46 +67,6 @@ class InMemoryLevelTables final : public LevelTables {
 // order is run r's local order. finish() therefore needs, per height, only
 // which (run, local) occurrences are firsts and which first every
 // occurrence equals: an external sort by key finds both.
-
-// One occurrence of a node in a run; records sort by key, then (run, local).
-struct LeafRec {
-  uint64_t word;
-  uint32_t run;
-  uint32_t local;
-};
-struct LeafLess {
-  bool operator()(const LeafRec& a, const LeafRec& b) const {
-    if (a.word != b.word) return a.word < b.word;
-    if (a.run != b.run) return a.run < b.run;
-    return a.local < b.local;
-  }
-};
-bool sameKey(const LeafRec& a, const LeafRec& b) { return a.word == b.word; }
-
-// Children are global ids of the height below; unused slots are zero.
-struct NodeRec {
-  uint32_t mask;
-  uint32_t kids[8];
-  uint32_t run;
-  uint32_t local;
-};
-struct NodeLess {
-  bool operator()(const NodeRec& a, const NodeRec& b) const {
-    if (a.mask != b.mask) return a.mask < b.mask;
-    for (int i = 0; i < 8; ++i) {
-      if (a.kids[i] != b.kids[i]) return a.kids[i] < b.kids[i];
-    }
-    if (a.run != b.run) return a.run < b.run;
-    return a.local < b.local;
-  }
-};
-bool sameKey(const NodeRec& a, const NodeRec& b) {
-  if (a.mask != b.mask) return false;
-  for (int i = 0; i < 8; ++i) {
-    if (a.kids[i] != b.kids[i]) return false;
-  }
-  return true;
-}
 
 // Occurrence (run, local) equals the first occurrence (firstRun, firstLocal).
 struct OwnerRec {
