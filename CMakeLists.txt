@@ -19,6 +19,8 @@ option(LSVDAG_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitiz
 option(LSVDAG_BUILD_FUZZERS "Build the libFuzzer targets in tests/fuzz (clang; instruments everything)" OFF)
 set(LSVDAG_BUILD_GPU AUTO CACHE STRING
     "Build lsvdag::gpu (compute shaders through Vulkan): ON, OFF, or AUTO (when Vulkan's headers and glslangValidator are found)")
+set(LSVDAG_BUILD_MPI AUTO CACHE STRING
+    "Build lsvdag::mpi and lsvdag-convert's build across MPI ranks: ON, OFF, or AUTO (when an MPI implementation is found)")
 set(LSVDAG_BUILD_PYTHON AUTO CACHE STRING
     "Build the Python module (python/): ON, OFF, or AUTO (when pybind11 and Python 3 with numpy are found)")
 

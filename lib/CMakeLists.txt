@@ -185,6 +185,35 @@ if(LSVDAG_GPU_BUILT)
   install(DIRECTORY shaders/ DESTINATION ${CMAKE_INSTALL_DATADIR}/lsvdag/shaders)
 endif()
 
+# lsvdag::mpi — a Communicator over MPI (lsvdag/mpi.h) for the build across
+# processes (docs/distributed.md).
+set(LSVDAG_MPI_BUILT OFF)
+if(NOT LSVDAG_BUILD_MPI STREQUAL "OFF")
+  # The C API, from C++ (not the deprecated C++ bindings).
+  set(MPI_CXX_SKIP_MPICXX ON)
+  find_package(MPI COMPONENTS CXX QUIET)
+  if(MPI_CXX_FOUND)
+    set(LSVDAG_MPI_BUILT ON)
+  elseif(LSVDAG_BUILD_MPI STREQUAL "ON")
+    message(FATAL_ERROR "LSVDAG_BUILD_MPI=ON needs an MPI implementation (libopenmpi-dev)")
+  else()
+    message(STATUS "lsvdag::mpi not built: an MPI implementation (libopenmpi-dev) is needed")
+  endif()
+endif()
+set(LSVDAG_MPI_BUILT ${LSVDAG_MPI_BUILT} PARENT_SCOPE)
+if(LSVDAG_MPI_BUILT)
+  add_library(lsvdag_mpi src/mpi/mpi_communicator.cpp)
+  add_library(lsvdag::mpi ALIAS lsvdag_mpi)
+  set_target_properties(lsvdag_mpi PROPERTIES OUTPUT_NAME lsvdag_mpi EXPORT_NAME mpi)
+  target_link_libraries(lsvdag_mpi PUBLIC lsvdag MPI::MPI_CXX PRIVATE $<BUILD_INTERFACE:lsvdag_warnings>)
+  lsvdag_hide_internals(lsvdag_mpi)
+  install(TARGETS lsvdag_mpi EXPORT lsvdagMpiTargets
+          ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
+          LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
+          RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+  install(EXPORT lsvdagMpiTargets NAMESPACE lsvdag:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/lsvdag)
+endif()
+
 # Installation and the config package (find_package(lsvdag)).
 include(CMakePackageConfigHelpers)
 install(TARGETS lsvdag_reader EXPORT lsvdagReaderTargets
@@ -210,6 +239,9 @@ if(NOT LSVDAG_BUILD_IO)
 endif()
 if(NOT LSVDAG_GPU_BUILT)
   list(APPEND _lsvdag_header_excludes PATTERN gpu.h EXCLUDE)
+endif()
+if(NOT LSVDAG_MPI_BUILT)
+  list(APPEND _lsvdag_header_excludes PATTERN mpi.h EXCLUDE)
 endif()
 install(DIRECTORY include/lsvdag DESTINATION ${CMAKE_INSTALL_INCLUDEDIR} ${_lsvdag_header_excludes})
 configure_package_config_file(${PROJECT_SOURCE_DIR}/cmake/lsvdagConfig.cmake.in

@@ -165,6 +165,7 @@ Result<io::Scene> readInput(const std::string& path, const InputOptions& o, int 
   s.build.progress = bar.callback();
   s.build.memoryLimit = o.memoryLimitBytes;
   s.build.tmpDir = o.tmpDir;
+  s.build.communicator = o.communicator;
   const uint64_t limit = o.memoryLimitBytes;
   const bool given = !o.memoryLimit.empty();
   const std::string program = o.program.empty() ? std::string("lsvdag") : o.program;

@@ -31,6 +31,9 @@ struct InputOptions {
   uint64_t memoryLimitBytes = 0;
   /// The tool's name for messages, set by addInputOptions().
   std::string program;
+  /// The ranks a mesh or .vdb input is built across (lsvdag-convert under
+  /// mpirun); null: this process builds alone.
+  Communicator* communicator = nullptr;
 };
 
 /// Adds --levels (-l), --bbox, --chunk-levels, --grid, --vdb-voxels,

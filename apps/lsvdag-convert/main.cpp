@@ -1,23 +1,90 @@
 // lsvdag-convert: meshes, OpenVDB grids and the paper tool's .svdag files to
 // .lsvdag, and .lsvdag back to .vdb and .svdag. The command line is cli.cpp,
-// the conversion pipeline.cpp, the summary and --stats-json report.cpp.
+// the conversion pipeline.cpp, the summary and --stats-json report.cpp, and
+// the build across MPI ranks under mpirun ranks.cpp.
+#include <fcntl.h>
+#include <unistd.h>
+
+#include <cstdio>
 #include <iostream>
+#include <memory>
 
 #include "app_support.h"
 #include "cli.h"
 #include "pipeline.h"
+#include "ranks.h"
 #include "report.h"
+
+namespace {
+
+// Standard output and error sent to /dev/null while it lives (when `on`).
+class Silenced {
+ public:
+  explicit Silenced(bool on) {
+    if (!on) return;
+    std::fflush(nullptr);
+    out_ = ::dup(1);
+    err_ = ::dup(2);
+    const int null = ::open("/dev/null", O_WRONLY);
+    if (null >= 0) {
+      ::dup2(null, 1);
+      ::dup2(null, 2);
+      ::close(null);
+    }
+  }
+  ~Silenced() {
+    std::cout.flush();
+    std::cerr.flush();
+    std::fflush(nullptr);
+    if (out_ >= 0) ::dup2(out_, 1), ::close(out_);
+    if (err_ >= 0) ::dup2(err_, 2), ::close(err_);
+  }
+  Silenced(const Silenced&) = delete;
+  Silenced& operator=(const Silenced&) = delete;
+
+ private:
+  int out_ = -1, err_ = -1;
+};
+
+}  // namespace
 
 static int mainBody(int argc, char** argv) {
   using namespace lsvdag;
   const std::string program = "lsvdag-convert";
+  const convert::JobPlace place = convert::jobPlace();
   convert::Options o;
+  // Every rank finds the same mistakes and says the same notes: rank 0 says
+  // them. The others speak only of a failure of their own.
+  auto quiet = std::make_unique<Silenced>(place.rank != 0);
   if (int rc = convert::parseCommandLine(argc, argv, o); rc >= 0) return rc;
+  std::unique_ptr<convert::Ranks> ranks;
+  if (place.launched) {
+    std::string error;
+    ranks = convert::Ranks::start(argc, argv, error);
+    if (!ranks && place.size > 1) {
+      if (place.rank == 0) std::cerr << program << ": " << error << "\n";
+      return app::kExitFailure;
+    }
+    if (ranks) o.in.communicator = &ranks->communicator();
+    if (place.rank != 0) o.quiet = true;
+  }
 
   app::ProgressBar bar(!o.quiet);
   std::string usage;
   Result<convert::Run> r = convert::run(o, bar, &usage);
-  if (!r) return usage.empty() ? app::fail(program, r.status()) : app::usage(program, usage);
+  if (!r) {
+    if (!usage.empty()) return app::usage(program, usage);
+    if (ranks && ranks->collectives() == 0 && place.size > 1) {
+      // This rank failed before the ranks could agree: the others would
+      // wait for it.
+      quiet.reset();
+      std::cerr << program << ": rank " << place.rank << ": " << r.status().message() << "\n";
+      ranks->abortJob(app::kExitFailure);
+    }
+    if (place.rank != 0) return app::kExitFailure;  // rank 0 says why
+    return app::fail(program, r.status());
+  }
+  if (place.rank != 0) return app::kExitOk;  // its share is built; rank 0 writes
   if (Status s = convert::writeStatsJsonOrDropOutput(o, *r); !s.isOk())
     return app::fail(program, s);
   if (!o.quiet) convert::printSummary(o, *r);

@@ -147,9 +147,15 @@ Result<Run> run(Options& o, app::ProgressBar& bar, std::string* usage) {
   if (!o.statsPath.empty())
     LSVDAG_RETURN_IF_ERROR(checkWritableFolder(o.statsPath, "--stats-json"));
   const auto t0 = Clock::now();
+  // Under mpirun, ranks other than 0 take part in the build of a mesh or
+  // .vdb input and stop there; rank 0 goes on alone.
+  const bool helper = o.in.communicator != nullptr && o.in.communicator->rank() != 0;
+  const bool built = o.inFormat == io::SceneFormat::kMesh || o.inFormat == io::SceneFormat::kVdb;
+  if (helper && !built) return Run{};
   Result<io::Scene> loaded = app::readInput(o.input, o.in, o.threads, bar);
   bar.finish();
   if (!loaded) return loaded.status();
+  if (helper) return Run{};
   const auto t1 = Clock::now();
   if (!o.quiet) {
     for (const std::string& note : loaded->notes)

@@ -55,6 +55,10 @@ std::string statsJson(const Options& o, const Run& r) {
   }
   j.key("spill_bytes").value(r.input.build.spillBytes);
   j.key("spill_runs").value(r.input.build.spillRuns);
+  if (built) {
+    j.key("ranks").value(r.input.build.ranks);
+    j.key("sent_bytes").value(r.input.build.sentBytes);
+  }
   j.key("voxels").value(w.voxels).key("nodes").value(w.nodes);
   j.key("nodes_per_height").beginArray();
   for (const uint32_t n : w.nodesPerHeight) j.value(n);
@@ -100,6 +104,10 @@ void printSummary(const Options& o, const Run& r) {
       static_cast<unsigned long long>(w.voxels), static_cast<unsigned long long>(w.nodes),
       static_cast<unsigned long long>(w.sizes.svdagBytes()),
       static_cast<unsigned long long>(w.sizes.paperBytes), r.totalSeconds, lodNote.c_str());
+  if (r.input.build.ranks > 1) {
+    std::printf("built across %d ranks: %.1f MB sent between them, %.2f s\n", r.input.build.ranks,
+                static_cast<double>(r.input.build.sentBytes) / 1e6, r.input.buildSeconds);
+  }
   if (r.lossy) {
     std::printf(
         "lossy pass: %llu subtrees merged, %llu of %llu voxels changed (exact error "

@@ -161,3 +161,11 @@ gtest_discover_tests(lsvdag_encoding_cli_tests TEST_PREFIX "apps." DISCOVERY_TIM
 # and checked by NanoVDB's tools when they are installed.
 lsvdag_app_test(lsvdag_nanovdb_cli_tests nanovdb_cli_test.cpp APPS lsvdag-convert lsvdag-info
                 LIBS lsvdag::io lsvdag_nanovdb)
+
+# lsvdag-convert under mpirun, on 1 to 3 ranks of this machine. Not under
+# the sanitizers, which would report Open MPI's own allocations; the merge
+# across ranks is tested there on thread ranks (tests/builder/distributed_test.cpp).
+if(LSVDAG_MPI_BUILT AND MPIEXEC_EXECUTABLE AND NOT LSVDAG_SANITIZE)
+  lsvdag_app_test(lsvdag_mpi_cli_tests mpi_test.cpp APPS lsvdag-convert
+                  DEFINES "LSVDAG_MPIEXEC=\"${MPIEXEC_EXECUTABLE}\"")
+endif()
