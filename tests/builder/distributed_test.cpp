@@ -77,7 +77,7 @@ void expectOneScene(const std::vector<Result<BuildResult>>& results, const Dag& 
     } else {
       EXPECT_TRUE(b.dag.empty());
     }
-    EXPECT_EQ(b.stats.ranks, ranks);
+    EXPECT_EQ(b.stats.ranks, ranks);  // one rank builds alone: ranks 1 too
     EXPECT_EQ(b.stats.sentBytes, results[0]->stats.sentBytes);
     EXPECT_EQ(b.stats.spillRuns, results[0]->stats.spillRuns);
     if (ranks == 1) {

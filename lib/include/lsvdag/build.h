@@ -59,6 +59,9 @@ struct BuildStats {
   /// spillRuns are then the sums over the ranks. On one process: 1 and 0.
   int ranks = 1;
   uint64_t sentBytes = 0;
+  /// Seconds rank 0 spent merging the ranks' tables (heights 2..C), from
+  /// the end of its own chunks; this includes waiting for slower ranks.
+  double mergeSeconds = 0;
 };
 
 struct BuildOptions {
@@ -84,8 +87,8 @@ struct BuildOptions {
   /// builds the chunks of one Morton range, and the ranks merge their level
   /// tables through the communicator. Rank 0 returns the scene's Dag, equal
   /// to a build in one process; the other ranks return an empty Dag. Every
-  /// rank returns the same status. memoryLimit applies to each rank. Null:
-  /// this process builds alone.
+  /// rank returns the same status. memoryLimit applies to each rank. Null,
+  /// or a communicator of one rank: this process builds alone.
   Communicator* communicator = nullptr;
 };
 

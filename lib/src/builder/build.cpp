@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <atomic>
+#include <chrono>
 #include <condition_variable>
 #include <mutex>
 #include <new>
@@ -252,6 +253,7 @@ Result<BuildResult> buildAcrossRanks(VoxelSource& source, const BuildOptions& op
   }();
   LSVDAG_RETURN_IF_ERROR(detail::agree(comm, s));
 
+  const auto mergeStart = std::chrono::steady_clock::now();
   detail::SpillCounters counters;
   detail::RankMergeOptions mo;
   if (options.memoryLimit > 0) {
@@ -281,6 +283,8 @@ Result<BuildResult> buildAcrossRanks(VoxelSource& source, const BuildOptions& op
   result.stats.spillRuns = sums[1];
   result.stats.sentBytes = sums[2];
   result.stats.ranks = static_cast<int>(ranks);
+  result.stats.mergeSeconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - mergeStart).count();
   result.stats.chunkLevels = C;
   return result;
 }
@@ -307,7 +311,9 @@ Result<BuildResult> buildDag(VoxelSource& source, const BuildOptions& options) {
     return invalidArgument("chunk levels " + std::to_string(C) + " outside [3, " +
                            std::to_string(L) + "]");
   }
-  if (options.communicator) return buildAcrossRanks(source, options, L, C, threads);
+  // One rank builds as one process does (no merge across ranks to make).
+  if (options.communicator && options.communicator->size() > 1)
+    return buildAcrossRanks(source, options, L, C, threads);
   LSVDAG_ASSIGN_OR_RETURN(std::vector<uint64_t> chunks, source.prepare(C));
   LSVDAG_RETURN_IF_ERROR(checkChunks(chunks, L, C));
   LSVDAG_ASSIGN_OR_RETURN(std::unique_ptr<detail::LevelTables> tables, makeTables(L, C, options));
