@@ -58,6 +58,7 @@ std::string statsJson(const Options& o, const Run& r) {
   if (built) {
     j.key("ranks").value(r.input.build.ranks);
     j.key("sent_bytes").value(r.input.build.sentBytes);
+    j.key("wait_seconds").value(r.input.build.waitSeconds);
     j.key("merge_seconds").value(r.input.build.mergeSeconds);
   }
   j.key("voxels").value(w.voxels).key("nodes").value(w.nodes);

@@ -59,8 +59,10 @@ struct BuildStats {
   /// spillRuns are then the sums over the ranks. On one process: 1 and 0.
   int ranks = 1;
   uint64_t sentBytes = 0;
-  /// Seconds rank 0 spent merging the ranks' tables (heights 2..C), from
-  /// the end of its own chunks; this includes waiting for slower ranks.
+  /// Seconds rank 0 waited, its own chunks built, for the slowest rank to
+  /// finish its chunks; then the seconds it spent merging the ranks' tables
+  /// (heights 2..C) and building the levels above them.
+  double waitSeconds = 0;
   double mergeSeconds = 0;
 };
 

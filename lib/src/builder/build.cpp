@@ -251,9 +251,11 @@ Result<BuildResult> buildAcrossRanks(VoxelSource& source, const BuildOptions& op
     own = tables->stats();
     return Status::ok();
   }();
+  const auto waitStart = std::chrono::steady_clock::now();
   LSVDAG_RETURN_IF_ERROR(detail::agree(comm, s));
 
   const auto mergeStart = std::chrono::steady_clock::now();
+  const double waited = std::chrono::duration<double>(mergeStart - waitStart).count();
   detail::SpillCounters counters;
   detail::RankMergeOptions mo;
   if (options.memoryLimit > 0) {
@@ -285,6 +287,7 @@ Result<BuildResult> buildAcrossRanks(VoxelSource& source, const BuildOptions& op
   result.stats.ranks = static_cast<int>(ranks);
   result.stats.mergeSeconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - mergeStart).count();
+  result.stats.waitSeconds = waited;
   result.stats.chunkLevels = C;
   return result;
 }

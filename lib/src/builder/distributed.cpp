@@ -1,5 +1,6 @@
 #include "builder/distributed.h"
 
+#include <algorithm>
 #include <cstring>
 #include <limits>
 #include <string>
@@ -57,6 +58,35 @@ Status exchangeRecords(Communicator& comm, std::vector<std::vector<T>>& out,
     if (recvCounts[j] != 0) std::memcpy(in[j].data(), recv.data() + at, recvCounts[j]);
     at += recvCounts[j];
   }
+  return Status::ok();
+}
+
+// As exchangeRecords(), with what every rank sent in one vector, rank by rank.
+template <typename T>
+Status exchangeInto(Communicator& comm, std::vector<std::vector<T>>& out, std::vector<T>& in,
+                    uint64_t& sent) {
+  const size_t n = static_cast<size_t>(comm.size());
+  std::vector<uint64_t> counts(n);
+  size_t total = 0;
+  for (size_t j = 0; j < n; ++j) {
+    counts[j] = out[j].size() * sizeof(T);
+    total += counts[j];
+    if (j != static_cast<size_t>(comm.rank())) sent += counts[j];
+  }
+  std::vector<uint8_t> send(total);
+  size_t at = 0;
+  for (size_t j = 0; j < n; ++j) {
+    if (counts[j] != 0) std::memcpy(send.data() + at, out[j].data(), counts[j]);
+    at += counts[j];
+    std::vector<T>().swap(out[j]);
+  }
+  std::vector<uint8_t> recv;
+  std::vector<uint64_t> recvCounts;
+  LSVDAG_RETURN_IF_ERROR(comm.exchange(send, counts, recv, recvCounts));
+  std::vector<uint8_t>().swap(send);
+  if (recv.size() % sizeof(T) != 0) return internalError("a rank sent a partial record");
+  in.resize(recv.size() / sizeof(T));
+  if (!recv.empty()) std::memcpy(in.data(), recv.data(), recv.size());
   return Status::ok();
 }
 
@@ -120,40 +150,61 @@ class RankMerger {
     const uint32_t count = localCount(h);
     // 1. Each occurrence to the owner of its key.
     std::vector<std::vector<Rec>> occurrences(ranks_);
+    std::vector<uint32_t> owner(count);
+    std::vector<size_t> owned(ranks_, 0);
     Status s = forEachLocal<Rec>(h, [&](const Rec& r) {
-      occurrences[ownerOf(r, ranks_)].push_back(r);
+      owner[r.local] = ownerOf(r, ranks_);
+      ++owned[owner[r.local]];
       return Status::ok();
     });
+    for (uint32_t j = 0; j < ranks_; ++j) occurrences[j].reserve(owned[j]);
+    if (s.isOk()) {
+      s = forEachLocal<Rec>(h, [&](const Rec& r) {
+        occurrences[owner[r.local]].push_back(r);
+        return Status::ok();
+      });
+    }
+    std::vector<uint32_t>().swap(owner);
     LSVDAG_RETURN_IF_ERROR(agree(comm_, s));
-    std::vector<std::vector<Rec>> owned;
-    LSVDAG_RETURN_IF_ERROR(exchangeRecords(comm_, occurrences, owned, out_.sentBytes));
+    std::vector<Rec> received;
+    LSVDAG_RETURN_IF_ERROR(exchangeInto(comm_, occurrences, received, out_.sentBytes));
 
     // 2. The owner sorts them by key; the first of each key is its first
     // occurrence, which the owner tells its rank about, with the others.
     std::vector<std::vector<FirstRec>> firsts(ranks_);
     s = [&]() -> Status {
-      ExternalSorter<Rec, Less> byKey(options_.tmpDir,
-                                      options_.sortBytes ? options_.sortBytes : ~uint64_t{0} / 2,
-                                      options_.mergeFanIn, options_.counters);
-      for (std::vector<Rec>& from : owned) {
-        for (const Rec& r : from) LSVDAG_RETURN_IF_ERROR(byKey.add(r));
-        std::vector<Rec>().swap(from);
-      }
-      LSVDAG_RETURN_IF_ERROR(byKey.finish());
-      Rec cur{}, first{};
-      bool have = false, any = false;
-      while (true) {
-        LSVDAG_RETURN_IF_ERROR(byKey.next(cur, have));
-        if (!have) break;
+      Rec first{};
+      bool any = false;
+      auto take = [&](const Rec& cur) -> Status {
         if (!any || !sameKey(cur, first)) {
           first = cur;
           any = true;
         }
         if (first.run >= ranks_) return internalError("an occurrence from an unknown rank");
         firsts[first.run].push_back(FirstRec{first.local, cur.run, cur.local});
+        return Status::ok();
+      };
+      const uint64_t bytes = received.size() * sizeof(Rec);
+      if (options_.sortBytes == 0 || bytes <= options_.sortBytes) {
+        std::sort(received.begin(), received.end(), Less{});
+        for (const Rec& r : received) LSVDAG_RETURN_IF_ERROR(take(r));
+        return Status::ok();
       }
-      return Status::ok();
+      // Past its share of the memory limit the sort goes through disk.
+      ExternalSorter<Rec, Less> byKey(options_.tmpDir, options_.sortBytes, options_.mergeFanIn,
+                                      options_.counters);
+      for (const Rec& r : received) LSVDAG_RETURN_IF_ERROR(byKey.add(r));
+      std::vector<Rec>().swap(received);
+      LSVDAG_RETURN_IF_ERROR(byKey.finish());
+      Rec cur{};
+      bool have = false;
+      while (true) {
+        LSVDAG_RETURN_IF_ERROR(byKey.next(cur, have));
+        if (!have) return Status::ok();
+        LSVDAG_RETURN_IF_ERROR(take(cur));
+      }
     }();
+    std::vector<Rec>().swap(received);
     LSVDAG_RETURN_IF_ERROR(agree(comm_, s));
     std::vector<std::vector<FirstRec>> mine;
     LSVDAG_RETURN_IF_ERROR(exchangeRecords(comm_, firsts, mine, out_.sentBytes));
@@ -335,6 +386,9 @@ class RankMerger {
       return Status::ok();
     }
     InteriorLevel& level = dag.level(h);
+    level.masks.reserve(total);
+    level.firstChild.reserve(total + 1);
+    level.children.reserve((all.size() - total) / sizeof(uint32_t));
     uint32_t kids[8];
     while (at < all.size()) {
       const uint8_t mask = all[at++];
