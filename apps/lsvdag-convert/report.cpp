@@ -60,6 +60,7 @@ std::string statsJson(const Options& o, const Run& r) {
     j.key("sent_bytes").value(r.input.build.sentBytes);
     j.key("wait_seconds").value(r.input.build.waitSeconds);
     j.key("merge_seconds").value(r.input.build.mergeSeconds);
+    j.key("gather_seconds").value(r.input.build.gatherSeconds);
   }
   j.key("voxels").value(w.voxels).key("nodes").value(w.nodes);
   j.key("nodes_per_height").beginArray();

@@ -64,6 +64,9 @@ struct BuildStats {
   /// (heights 2..C) and building the levels above them.
   double waitSeconds = 0;
   double mergeSeconds = 0;
+  /// Of mergeSeconds, the part rank 0 spent receiving and appending the
+  /// scene's nodes: the one step of the merge that does not shrink with more ranks.
+  double gatherSeconds = 0;
 };
 
 struct BuildOptions {

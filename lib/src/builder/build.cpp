@@ -288,6 +288,7 @@ Result<BuildResult> buildAcrossRanks(VoxelSource& source, const BuildOptions& op
   result.stats.mergeSeconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - mergeStart).count();
   result.stats.waitSeconds = waited;
+  result.stats.gatherSeconds = merge.gatherSeconds;
   result.stats.chunkLevels = C;
   return result;
 }

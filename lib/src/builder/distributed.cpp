@@ -1,6 +1,7 @@
 #include "builder/distributed.h"
 
 #include <algorithm>
+#include <chrono>
 #include <cstring>
 #include <limits>
 #include <string>
@@ -275,6 +276,7 @@ class RankMerger {
     // 4. The firsts, in local order, to rank 0, which appends them rank by rank.
     std::vector<uint8_t> data, all;
     std::vector<uint64_t> sizes;
+    data.reserve(firstCount * (h == kLeafHeight ? sizeof(uint64_t) : 1 + 8 * sizeof(uint32_t)));
     s = forEachLocal<Rec>(h, [&](const Rec& r) {
       if (((isFirst[r.local >> 6] >> (r.local & 63)) & 1) == 0) return Status::ok();
       if constexpr (std::is_same_v<Rec, LeafRec>) {
@@ -288,10 +290,13 @@ class RankMerger {
       return Status::ok();
     });
     LSVDAG_RETURN_IF_ERROR(agree(comm_, s));
+    const auto gatherStart = std::chrono::steady_clock::now();
     if (self_ != 0) out_.sentBytes += data.size();
     LSVDAG_RETURN_IF_ERROR(comm_.gather(0, data, all, sizes));
     std::vector<uint8_t>().swap(data);
     s = self_ == 0 ? appendFirsts(h, all, total) : Status::ok();
+    out_.gatherSeconds +=
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - gatherStart).count();
     map_.swap(ids);
     freeLocal(h);
     return agree(comm_, s);

@@ -31,6 +31,7 @@ struct RankMerge {
   MergedLevels merged;           // rank 0: the whole scene's; other ranks: empty
   std::vector<uint64_t> chunks;  // rank 0: the Morton code of each chunk root, in order
   uint64_t sentBytes = 0;        // bytes this rank sent to other ranks
+  double gatherSeconds = 0;      // in the gathers of the firsts, and (rank 0) appending them
 };
 
 struct RankMergeOptions {
