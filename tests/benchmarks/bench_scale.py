@@ -214,10 +214,16 @@ def plot(path, rows):
         st = styles[i % len(styles)]
         ax_t.plot(ls, [r["wall_s"] for r in rs], label=mode, **st)
         ax_m.plot(ls, [r["peak_rss_kb"] / 1024 for r in rs], label=mode, **st)
-    limits = {r["limit_bytes"] for r in rows}
-    limit = next(iter(limits)) if len(limits) == 1 else None
-    if limit is not None:
-        ax_m.axhline(limit / MIB, color="gray", linestyle="--", label=f"--memory-limit ({limit / MIB:,.0f} MB)")
+    # Each limit dashed, over the levels run under it (all levels when there is one).
+    limits = sorted({r["limit_bytes"] for r in rows if r["limit_bytes"]})
+    for k, limit in enumerate(limits):
+        ls = sorted({r["L"] for r in rows if r["limit_bytes"] == limit})
+        label = f"--memory-limit ({limit / MIB:,.0f} MB)"
+        if len(limits) == 1:
+            ax_m.axhline(limit / MIB, color="gray", linestyle="--", label=label)
+        else:
+            ax_m.hlines(limit / MIB, ls[0] - 0.3, ls[-1] + 0.3, colors=["gray", "black"][k % 2],
+                        linestyles="--", label=f"{label}, L = {', '.join(map(str, ls))}")
     levels = sorted({r["L"] for r in rows})
     for ax in (ax_t, ax_m):
         ax.set_xlabel("levels L (2^L voxels per side)")
