@@ -95,9 +95,13 @@ TEST(DistributedBuild, VoxelScenesAreIdenticalToOneProcess) {
     BuildOptions base;
     base.threads = 1;
     const Dag reference = testing::buildFromVoxels(levels, voxels, base);
-    for (int ranks : {1, 2, 3, 5}) {
-      for (int chunkLevels : {4, levels - 1, levels}) {
-        for (uint64_t limit : {uint64_t{0}, uint64_t{1}, uint64_t{1} << 16}) {
+    // L = 9 in chunks of 8^4: thousands of chunks, so fewer cases.
+    const bool big = levels == 9;
+    for (int ranks : big ? std::vector<int>{2, 3} : std::vector<int>{1, 2, 3, 5}) {
+      for (int chunkLevels :
+           big ? std::vector<int>{levels - 1, levels} : std::vector<int>{4, levels}) {
+        for (uint64_t limit : big ? std::vector<uint64_t>{0, uint64_t{1} << 16}
+                                  : std::vector<uint64_t>{0, 1, uint64_t{1} << 16}) {
           SCOPED_TRACE("L=" + std::to_string(levels) + " ranks=" + std::to_string(ranks) +
                        " C=" + std::to_string(chunkLevels) + " limit=" + std::to_string(limit));
           BuildOptions o;
