@@ -19,26 +19,8 @@ namespace lsvdag {
 namespace {
 
 using ::testing::HasSubstr;
-using testing::Rng;
 using testing::TempDir;
 using testing::Voxel;
-
-// Scattered voxels and solid boxes: equal subtrees within and across ranks.
-std::vector<Voxel> scene(int levels, uint64_t seed, size_t scattered) {
-  Rng rng(seed);
-  const uint32_t side = 1u << levels;
-  std::vector<Voxel> v;
-  for (size_t i = 0; i < scattered; ++i)
-    v.push_back({rng.below(side), rng.below(side), rng.below(side)});
-  for (int box = 0; box < 6; ++box) {
-    const uint32_t s = std::min<uint32_t>(side / 4, 10);
-    const uint32_t x0 = rng.below(side - s), y0 = rng.below(side - s), z0 = rng.below(side - s);
-    for (uint32_t z = z0; z < z0 + s; ++z)
-      for (uint32_t y = y0; y < y0 + s; ++y)
-        for (uint32_t x = x0; x < x0 + s; ++x) v.push_back({x, y, z});
-  }
-  return v;
-}
 
 using MakeSource = std::function<std::unique_ptr<VoxelSource>()>;
 
@@ -91,7 +73,8 @@ void expectOneScene(const std::vector<Result<BuildResult>>& results, const Dag& 
 TEST(DistributedBuild, VoxelScenesAreIdenticalToOneProcess) {
   TempDir dir;
   for (int levels : {5, 7, 9}) {
-    const std::vector<Voxel> voxels = scene(levels, 300 + static_cast<uint64_t>(levels), 2500);
+    const std::vector<Voxel> voxels =
+        testing::boxesAndLattice(levels, 300 + static_cast<uint64_t>(levels), 2500);
     BuildOptions base;
     base.threads = 1;
     const Dag reference = testing::buildFromVoxels(levels, voxels, base);
@@ -158,7 +141,7 @@ TEST(DistributedBuild, EveryRankGetsTheSameError) {
   // A bad option, found by every rank before any collective.
   BuildOptions bad;
   bad.chunkLevels = 2;
-  for (const auto& r : onRanks(2, voxelSource(6, scene(6, 1, 10)), bad))
+  for (const auto& r : onRanks(2, voxelSource(6, testing::boxesAndLattice(6, 1, 10)), bad))
     EXPECT_EQ(r.status().code(), StatusCode::kInvalidArgument);
 }
 
@@ -215,7 +198,7 @@ TEST(DistributedBuild, ARankThatFailsFailsEveryRankWithItsReason) {
 }
 
 TEST(DistributedBuild, CancellingOneRankCancelsAll) {
-  const std::vector<Voxel> voxels = scene(7, 9, 3000);
+  const std::vector<Voxel> voxels = testing::boxesAndLattice(7, 9, 3000);
   std::vector<std::optional<Result<BuildResult>>> out(3);
   testing::runOnRanks(3, [&](Communicator& comm) {
     std::unique_ptr<VoxelSource> source = voxelSource(7, voxels)();
@@ -235,7 +218,7 @@ TEST(DistributedBuild, CancellingOneRankCancelsAll) {
 TEST(DistributedBuild, RanksAgreeOnTheSmallestChunkSize) {
   // With a memory limit, C depends on the thread count; ranks with different
   // counts must still build the same chunks.
-  const std::vector<Voxel> voxels = scene(9, 5, 4000);
+  const std::vector<Voxel> voxels = testing::boxesAndLattice(9, 5, 4000);
   const Dag reference = testing::buildFromVoxels(9, voxels);
   std::vector<std::optional<Result<BuildResult>>> out(2);
   testing::runOnRanks(2, [&](Communicator& comm) {

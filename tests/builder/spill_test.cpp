@@ -28,25 +28,6 @@ using testing::Rng;
 using testing::TempDir;
 using testing::Voxel;
 
-// Scattered voxels, a few solid boxes (many equal subtrees) and a lattice.
-std::vector<Voxel> scene(int levels, uint64_t seed, size_t scattered) {
-  Rng rng(seed);
-  const uint32_t side = 1u << levels;
-  std::vector<Voxel> v;
-  for (size_t i = 0; i < scattered; ++i)
-    v.push_back({rng.below(side), rng.below(side), rng.below(side)});
-  for (int box = 0; box < 4; ++box) {
-    const uint32_t s = std::min<uint32_t>(side / 4, 12);
-    const uint32_t x0 = rng.below(side - s), y0 = rng.below(side - s), z0 = rng.below(side - s);
-    for (uint32_t z = z0; z < z0 + s; ++z)
-      for (uint32_t y = y0; y < y0 + s; ++y)
-        for (uint32_t x = x0; x < x0 + s; ++x) v.push_back({x, y, z});
-  }
-  for (uint32_t z = 0; z < side; z += 4)
-    for (uint32_t x = 0; x < side; x += 2) v.push_back({x, side / 2, z});
-  return v;
-}
-
 std::vector<std::string> spillFilesIn(const std::string& dir) {
   std::vector<std::string> out;
   for (const std::string& name : testing::listDir(dir)) {
@@ -101,8 +82,8 @@ Result<BuildResult> buildVoxels(int levels, const std::vector<Voxel>& voxels,
 TEST(SpillingBuild, VoxelScenesAreIdenticalToTheInMemoryBuild) {
   TempDir dir;
   for (int levels : {5, 6, 7, 8, 9}) {
-    const std::vector<Voxel> voxels =
-        scene(levels, 100 + static_cast<uint64_t>(levels), levels >= 8 ? 6000 : 1500);
+    const std::vector<Voxel> voxels = testing::boxesAndLattice(
+        levels, 100 + static_cast<uint64_t>(levels), levels >= 8 ? 6000 : 1500);
     BuildOptions base;
     base.threads = 1;
     const Dag reference = testing::buildFromVoxels(levels, voxels, base);
@@ -164,7 +145,7 @@ TEST(SpillingBuild, MeshesAreIdenticalToTheInMemoryBuild) {
 }
 
 TEST(SpillingBuild, WithoutALimitNothingIsSpilled) {
-  const BuildResult built = testing::buildResultFromVoxels(6, scene(6, 3, 500));
+  const BuildResult built = testing::buildResultFromVoxels(6, testing::boxesAndLattice(6, 3, 500));
   EXPECT_EQ(built.stats.spillRuns, 0u);
   EXPECT_EQ(built.stats.spillBytes, 0u);
 }
@@ -218,7 +199,8 @@ TEST(SpillingBuild, SpillFilesAreRemovedAfterSuccess) {
     seen = std::max(seen, spillFilesIn(dir.path()).size());
     return true;
   };
-  const BuildResult built = testing::buildResultFromVoxels(7, scene(7, 9, 2000), options);
+  const BuildResult built =
+      testing::buildResultFromVoxels(7, testing::boxesAndLattice(7, 9, 2000), options);
   EXPECT_GT(seen, 0u);  // they did exist during the build
   EXPECT_GT(built.stats.spillRuns, 1u);
   EXPECT_TRUE(spillFilesIn(dir.path()).empty());
@@ -227,7 +209,7 @@ TEST(SpillingBuild, SpillFilesAreRemovedAfterSuccess) {
 TEST(SpillingBuild, SpillFilesAreRemovedAfterAFailure) {
   for (int threads : {1, 2}) {
     TempDir dir;
-    auto inner = makeVoxelListSource(7, scene(7, 9, 2000));
+    auto inner = makeVoxelListSource(7, testing::boxesAndLattice(7, 9, 2000));
     ASSERT_TRUE(inner.isOk());
     FailingSource source(std::move(inner).value(), 40);
     size_t seen = 0;
@@ -262,7 +244,7 @@ TEST(SpillingBuild, SpillFilesAreRemovedAfterCancellation) {
       seen = std::max(seen, spillFilesIn(dir.path()).size());
       return ++calls < 30;
     };
-    auto dag = buildVoxels(7, scene(7, 9, 2000), options);
+    auto dag = buildVoxels(7, testing::boxesAndLattice(7, 9, 2000), options);
     ASSERT_FALSE(dag.isOk());
     EXPECT_EQ(dag.status().code(), StatusCode::kCancelled);
     EXPECT_GT(seen, 0u);
@@ -274,7 +256,7 @@ TEST(SpillingBuild, TheMemoryLimitPicksTheChunkSize) {
   // Two workers' chunk buffers are 2 · 8 · 8^(C-2) bytes: 32 MiB at C = 9,
   // 4 MiB at C = 8; they must fit in an eighth of the limit.
   TempDir dir;
-  const std::vector<Voxel> voxels = scene(9, 5, 3000);
+  const std::vector<Voxel> voxels = testing::boxesAndLattice(9, 5, 3000);
   BuildOptions plain;
   plain.threads = 2;
   const auto reference = buildVoxels(9, voxels, plain);
@@ -318,7 +300,7 @@ TEST(SpillingBuild, TheFinalMergeReportsProgressAndCanBeCancelled) {
     }
     return true;
   };
-  ASSERT_TRUE(buildVoxels(7, scene(7, 9, 2000), options).isOk());
+  ASSERT_TRUE(buildVoxels(7, testing::boxesAndLattice(7, 9, 2000), options).isOk());
   EXPECT_EQ(merged, (std::vector<uint64_t>{0, 1, 2, 3, 4}));
 
   size_t seen = 0;
@@ -327,7 +309,7 @@ TEST(SpillingBuild, TheFinalMergeReportsProgressAndCanBeCancelled) {
     seen = std::max(seen, spillFilesIn(dir.path()).size());
     return p.done < 2;
   };
-  auto dag = buildVoxels(7, scene(7, 9, 2000), options);
+  auto dag = buildVoxels(7, testing::boxesAndLattice(7, 9, 2000), options);
   ASSERT_FALSE(dag.isOk());
   EXPECT_EQ(dag.status().code(), StatusCode::kCancelled);
   EXPECT_THAT(dag.status().message(), HasSubstr("merging"));
@@ -344,7 +326,7 @@ TEST(SpillingBuild, AMissingTmpDirIsAnIoErrorNamingIt) {
   BuildOptions options;
   options.memoryLimit = 1;
   options.tmpDir = missing;
-  auto dag = buildVoxels(6, scene(6, 1, 100), options);
+  auto dag = buildVoxels(6, testing::boxesAndLattice(6, 1, 100), options);
   ASSERT_FALSE(dag.isOk());
   EXPECT_EQ(dag.status().code(), StatusCode::kIoError);
   EXPECT_THAT(dag.status().message(), HasSubstr(missing));
@@ -363,7 +345,7 @@ TEST(SpillingBuild, AReadOnlyTmpDirIsAnIoErrorNamingIt) {
     BuildOptions options;
     options.memoryLimit = 1;
     options.tmpDir = ro;
-    auto dag = buildVoxels(6, scene(6, 1, 100), options);
+    auto dag = buildVoxels(6, testing::boxesAndLattice(6, 1, 100), options);
     if (dag.isOk()) return "built";
     return std::string(statusCodeName(dag.status().code())) + "|" + dag.status().message();
   });
@@ -386,7 +368,7 @@ TEST(SpillingBuild, AFullDiskIsAnIoErrorAndLeavesNoSpillFiles) {
       options.threads = threads;
       options.memoryLimit = 1 << 20;
       options.tmpDir = dir.path();
-      auto dag = buildVoxels(8, scene(8, 4, 30000), options);
+      auto dag = buildVoxels(8, testing::boxesAndLattice(8, 4, 30000), options);
       if (dag.isOk()) return "built";
       return std::string(statusCodeName(dag.status().code())) + "|" + dag.status().message();
     });

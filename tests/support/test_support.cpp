@@ -130,6 +130,24 @@ BuildResult buildResultFromMesh(const TriangleMesh& mesh, int levels, const Mesh
   return built.isOk() ? std::move(built).value() : BuildResult{};
 }
 
+std::vector<Voxel> boxesAndLattice(int levels, uint64_t seed, size_t scattered) {
+  Rng rng(seed);
+  const uint32_t side = 1u << levels;
+  std::vector<Voxel> v;
+  for (size_t i = 0; i < scattered; ++i)
+    v.push_back({rng.below(side), rng.below(side), rng.below(side)});
+  for (int box = 0; box < 4; ++box) {
+    const uint32_t s = std::min<uint32_t>(side / 4, 12);
+    const uint32_t x0 = rng.below(side - s), y0 = rng.below(side - s), z0 = rng.below(side - s);
+    for (uint32_t z = z0; z < z0 + s; ++z)
+      for (uint32_t y = y0; y < y0 + s; ++y)
+        for (uint32_t x = x0; x < x0 + s; ++x) v.push_back({x, y, z});
+  }
+  for (uint32_t z = 0; z < side; z += 4)
+    for (uint32_t x = 0; x < side; x += 2) v.push_back({x, side / 2, z});
+  return v;
+}
+
 Dag buildFromVoxels(int levels, const std::vector<Voxel>& voxels, const BuildOptions& options) {
   return buildResultFromVoxels(levels, voxels, options).dag;
 }

@@ -50,6 +50,10 @@ class Rng {
   uint64_t state_;
 };
 
+/// `scattered` random voxels, four solid boxes (many equal subtrees) and a
+/// lattice across the middle of a 2^levels cube.
+std::vector<Voxel> boxesAndLattice(int levels, uint64_t seed, size_t scattered);
+
 /// Builds a Dag from a voxel list; fails the test on error.
 Dag buildFromVoxels(int levels, const std::vector<Voxel>& voxels, const BuildOptions& options = {});
 

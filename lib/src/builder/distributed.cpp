@@ -18,11 +18,11 @@ namespace {
 
 constexpr uint32_t kUnset = std::numeric_limits<uint32_t>::max();
 
-// Sends out[j] to rank j; in[j] receives what rank j sent to this rank.
-// `sent` grows by the bytes that leave this rank.
+// Sends out[j] to rank j; `in` receives what the ranks sent to this one, rank
+// by rank. `sent` grows by the bytes that leave this rank.
 template <typename T>
-Status exchangeRecords(Communicator& comm, std::vector<std::vector<T>>& out,
-                       std::vector<std::vector<T>>& in, uint64_t& sent) {
+Status exchangeRecords(Communicator& comm, std::vector<std::vector<T>>& out, std::vector<T>& in,
+                       uint64_t& sent) {
   static_assert(std::is_trivially_copyable_v<T>);
   const size_t n = static_cast<size_t>(comm.size());
   std::vector<uint64_t> counts(n);
@@ -44,48 +44,14 @@ Status exchangeRecords(Communicator& comm, std::vector<std::vector<T>>& out,
   LSVDAG_RETURN_IF_ERROR(comm.exchange(send, counts, recv, recvCounts));
   std::vector<uint8_t>().swap(send);
   uint64_t sum = 0;
-  for (uint64_t c : recvCounts) sum += c;
+  for (uint64_t c : recvCounts) {
+    if (c % sizeof(T) != 0) return internalError("a rank sent a partial record");
+    sum += c;
+  }
   if (recvCounts.size() != n || sum != recv.size()) {
     return internalError("the communicator's exchange returned " + std::to_string(recv.size()) +
                          " bytes in " + std::to_string(recvCounts.size()) + " blocks");
   }
-  in.assign(n, {});
-  at = 0;
-  for (size_t j = 0; j < n; ++j) {
-    if (recvCounts[j] % sizeof(T) != 0) {
-      return internalError("rank " + std::to_string(j) + " sent a partial record");
-    }
-    in[j].resize(recvCounts[j] / sizeof(T));
-    if (recvCounts[j] != 0) std::memcpy(in[j].data(), recv.data() + at, recvCounts[j]);
-    at += recvCounts[j];
-  }
-  return Status::ok();
-}
-
-// As exchangeRecords(), with what every rank sent in one vector, rank by rank.
-template <typename T>
-Status exchangeInto(Communicator& comm, std::vector<std::vector<T>>& out, std::vector<T>& in,
-                    uint64_t& sent) {
-  const size_t n = static_cast<size_t>(comm.size());
-  std::vector<uint64_t> counts(n);
-  size_t total = 0;
-  for (size_t j = 0; j < n; ++j) {
-    counts[j] = out[j].size() * sizeof(T);
-    total += counts[j];
-    if (j != static_cast<size_t>(comm.rank())) sent += counts[j];
-  }
-  std::vector<uint8_t> send(total);
-  size_t at = 0;
-  for (size_t j = 0; j < n; ++j) {
-    if (counts[j] != 0) std::memcpy(send.data() + at, out[j].data(), counts[j]);
-    at += counts[j];
-    std::vector<T>().swap(out[j]);
-  }
-  std::vector<uint8_t> recv;
-  std::vector<uint64_t> recvCounts;
-  LSVDAG_RETURN_IF_ERROR(comm.exchange(send, counts, recv, recvCounts));
-  std::vector<uint8_t>().swap(send);
-  if (recv.size() % sizeof(T) != 0) return internalError("a rank sent a partial record");
   in.resize(recv.size() / sizeof(T));
   if (!recv.empty()) std::memcpy(in.data(), recv.data(), recv.size());
   return Status::ok();
@@ -168,7 +134,7 @@ class RankMerger {
     std::vector<uint32_t>().swap(owner);
     LSVDAG_RETURN_IF_ERROR(agree(comm_, s));
     std::vector<Rec> received;
-    LSVDAG_RETURN_IF_ERROR(exchangeInto(comm_, occurrences, received, out_.sentBytes));
+    LSVDAG_RETURN_IF_ERROR(exchangeRecords(comm_, occurrences, received, out_.sentBytes));
 
     // 2. The owner sorts them by key; the first of each key is its first
     // occurrence, which the owner tells its rank about, with the others.
@@ -207,7 +173,7 @@ class RankMerger {
     }();
     std::vector<Rec>().swap(received);
     LSVDAG_RETURN_IF_ERROR(agree(comm_, s));
-    std::vector<std::vector<FirstRec>> mine;
+    std::vector<FirstRec> mine;
     LSVDAG_RETURN_IF_ERROR(exchangeRecords(comm_, firsts, mine, out_.sentBytes));
 
     // 3. Global ids: the firsts in (rank, local) order.
@@ -215,14 +181,12 @@ class RankMerger {
     std::vector<uint64_t> isFirst((count + 63u) / 64u, 0);
     uint64_t firstCount = 0;
     s = [&]() -> Status {
-      for (const std::vector<FirstRec>& from : mine) {
-        for (const FirstRec& f : from) {
-          if (f.firstLocal >= count) return internalError("a first occurrence out of range");
-          uint64_t& word = isFirst[f.firstLocal >> 6];
-          const uint64_t bit = uint64_t{1} << (f.firstLocal & 63);
-          if ((word & bit) == 0) ++firstCount;
-          word |= bit;
-        }
+      for (const FirstRec& f : mine) {
+        if (f.firstLocal >= count) return internalError("a first occurrence out of range");
+        uint64_t& word = isFirst[f.firstLocal >> 6];
+        const uint64_t bit = uint64_t{1} << (f.firstLocal & 63);
+        if ((word & bit) == 0) ++firstCount;
+        word |= bit;
       }
       return Status::ok();
     }();
@@ -243,28 +207,24 @@ class RankMerger {
     }
     std::vector<std::vector<IdRec>> tell(ranks_);
     s = [&]() -> Status {
-      for (std::vector<FirstRec>& from : mine) {
-        for (const FirstRec& f : from) {
-          if (f.dupRank == self_ && f.dupLocal == f.firstLocal) continue;
-          if (f.dupRank >= ranks_ || f.dupRank <= self_) {
-            return internalError("a node's first occurrence is not in the lowest rank holding it");
-          }
-          tell[f.dupRank].push_back(IdRec{f.dupLocal, ids[f.firstLocal]});
+      for (const FirstRec& f : mine) {
+        if (f.dupRank == self_ && f.dupLocal == f.firstLocal) continue;
+        if (f.dupRank >= ranks_ || f.dupRank <= self_) {
+          return internalError("a node's first occurrence is not in the lowest rank holding it");
         }
-        std::vector<FirstRec>().swap(from);
+        tell[f.dupRank].push_back(IdRec{f.dupLocal, ids[f.firstLocal]});
       }
+      std::vector<FirstRec>().swap(mine);
       return Status::ok();
     }();
     LSVDAG_RETURN_IF_ERROR(agree(comm_, s));
-    std::vector<std::vector<IdRec>> told;
+    std::vector<IdRec> told;
     LSVDAG_RETURN_IF_ERROR(exchangeRecords(comm_, tell, told, out_.sentBytes));
     s = [&]() -> Status {
-      for (const std::vector<IdRec>& from : told) {
-        for (const IdRec& r : from) {
-          if (r.local >= count || ids[r.local] != kUnset)
-            return internalError("a global id for an unknown or numbered node");
-          ids[r.local] = r.id;
-        }
+      for (const IdRec& r : told) {
+        if (r.local >= count || ids[r.local] != kUnset)
+          return internalError("a global id for an unknown or numbered node");
+        ids[r.local] = r.id;
       }
       for (uint32_t id : ids) {
         if (id == kUnset) return internalError("a node of height " + std::to_string(h) + " lost");
