@@ -87,15 +87,17 @@ def run_one(args, convert, mesh, level, ranks, work, tag):
 def fit(rows, levels):
     """The cost model's constants from the measured rows (docs/distributed.md):
       wall(N)  = start + read + chunks / N + merge(N) + rest
-      merge(N) = nodes * (m0 / N + m1 * (N - 1) / N)
+      merge(N) = p * nodes / N + g * nodes
       sent(N)  = bytes_per_node * nodes * (N - 1) / N
-    start: mpirun's start (one rank's wall time less its own total); read,
-    chunks, rest: the one-rank run's reading, building and lossy/writing
-    seconds; nodes: the nodes of heights 2..C (the merged tables), from the stats
-    JSON; m0 (sorting and numbering, split between the ranks) and m1 (sending)
-    from the merge seconds of 2 and 3 ranks (or m0 alone from one count); the
-    growth per level of nodes, chunk time, read and rest from the two smallest levels."""
+    start: mpirun's start (one rank's wall time less its own total); read, chunks,
+    rest: the one-rank run's reading, building and writing seconds; nodes: the
+    nodes of heights 2..C (the merged tables), from the stats JSON; g: rank 0's
+    gather and append per node (gather_seconds), the part that does not shrink with
+    N; p: the rest of the merge per node, shared by the ranks (from the runs with at
+    most one rank per core); the growth per level of nodes, chunk time, read and
+    rest from the two smallest levels."""
     lo, hi = sorted(levels)[:2]
+    cores = os.cpu_count() or 1
 
     def row(level, ranks):
         return next(r for r in rows if r["L"] == level and r["ranks"] == ranks)
@@ -106,26 +108,16 @@ def fit(rows, levels):
         c = one["chunk_levels"]
         nodes = sum(one["nodes_per_height"][2:c + 1])
         multi = [r for r in rows if r["L"] == level and r["ranks"] > 1]
+        fair = [r for r in multi if r["ranks"] <= cores] or multi
         per_node = statistics.mean(
             r["json"]["sent_bytes"] / (nodes * (r["ranks"] - 1) / r["ranks"]) for r in multi)
-        # merge / nodes = m0 / N + m1 (N - 1) / N, least squares over the rank counts.
-        eqs = [(1 / r["ranks"], (r["ranks"] - 1) / r["ranks"], r["json"]["merge_seconds"] / nodes)
-               for r in multi]
-        if len(eqs) >= 2:
-            saa = sum(a * a for a, _, _ in eqs)
-            sab = sum(a * b for a, b, _ in eqs)
-            sbb = sum(b * b for _, b, _ in eqs)
-            say = sum(a * y for a, _, y in eqs)
-            sby = sum(b * y for _, b, y in eqs)
-            det = saa * sbb - sab * sab
-            m0 = (say * sbb - sby * sab) / det
-            m1 = (saa * sby - sab * say) / det
-        else:
-            m0, m1 = eqs[0][2] / eqs[0][0], 0.0
+        g = statistics.mean(r["json"]["gather_seconds"] / nodes for r in fair)
+        p = statistics.mean((r["json"]["merge_seconds"] - r["json"]["gather_seconds"]) *
+                            r["ranks"] / nodes for r in fair)
         model[level] = {"nodes": nodes, "bytes_per_node": per_node,
                         "read": one["seconds"]["read"], "chunks": one["seconds"]["build"],
                         "rest": one["seconds"]["total"] - one["seconds"]["load"],
-                        "m0": m0, "m1": m1, "wall_one": row(level, 1)["wall"],
+                        "p": p, "g": g, "wall_one": row(level, 1)["wall"],
                         "total_one": one["seconds"]["total"]}
     growth = {k: model[hi][k] / model[lo][k] for k in ("nodes", "chunks", "read", "rest")}
     growth = {k: v ** (1.0 / (hi - lo)) for k, v in growth.items()}
@@ -138,12 +130,13 @@ def predict(model, growth, base, level, ranks):
     nodes = m["nodes"] * growth["nodes"] ** steps
     share = (ranks - 1) / ranks
     chunks = m["chunks"] * growth["chunks"] ** steps
-    merge = nodes * (m["m0"] / ranks + m["m1"] * share) if ranks > 1 else 0.0
+    merge = nodes * (m["p"] / ranks + m["g"]) if ranks > 1 else 0.0
     read = m["read"] * growth["read"] ** steps
     rest = m["rest"] * growth["rest"] ** steps
     start = m["wall_one"] - m["total_one"]
     return {"nodes": nodes, "sent": m["bytes_per_node"] * nodes * share,
-            "wall": start + read + chunks / ranks + merge + rest, "merge": merge}
+            "wall": start + read + chunks / ranks + merge + rest, "merge": merge,
+            "chunks": chunks / ranks, "rest": rest}
 
 
 def main():
@@ -218,20 +211,23 @@ def main():
     predictions = []
     if len(fitted) >= 2 and 1 in args.ranks and any(n > 1 for n in args.ranks):
         model, growth, base = fit([r for r in rows if r["L"] in sorted(fitted)[:2]], fitted)
+        m = model[base]
         print(f"\nCost model from L = {sorted(fitted)[0]} and {base}: per level ×"
-              f"{growth['nodes']:.2f} nodes (heights 2..C), ×{growth['chunks']:.2f} chunk time; "
-              f"{model[base]['bytes_per_node']:.1f} bytes sent per merged node × (N-1)/N, "
-              f"merge {model[base]['m0'] * 1e9:.0f} ns per node / N + "
-              f"{model[base]['m1'] * 1e9:.0f} ns per node × (N-1)/N\n")
-        print("| L | ranks | predicted wall s | measured wall s | predicted sent MB | measured sent MB |")
-        print("|---:|---:|---:|---:|---:|---:|")
+              f"{growth['nodes']:.2f} nodes (heights 2..C), ×{growth['chunks']:.2f} chunk time, "
+              f"×{growth['rest']:.2f} writing; {m['bytes_per_node']:.1f} bytes sent per merged "
+              f"node × (N-1)/N; merge {m['p'] * 1e9:.0f} ns per node / N + rank 0's gather "
+              f"{m['g'] * 1e9:.0f} ns per node\n")
+        print("| L | ranks | nodes (M) | predicted wall s (chunks / merge / write) | measured wall s "
+              "| predicted sent MB | measured sent MB |")
+        print("|---:|---:|---:|---:|---:|---:|---:|")
         for level in args.predict_levels:
             for n in args.predict_ranks:
                 p = predict(model, growth, base, level, n)
                 m = next((r for r in rows if r["L"] == level and r["ranks"] == n), None)
                 mw = f"{m['wall']:.2f}" if m else "not run"
                 ms = f"{m['json']['sent_bytes'] / 1e6:.1f}" if m else "not run"
-                print(f"| {level} | {n} | {p['wall']:.2f} | {mw} | {p['sent'] / 1e6:.1f} | {ms} |")
+                print(f"| {level} | {n} | {p['nodes'] / 1e6:,.1f} | {p['wall']:,.1f} ({p['chunks']:,.1f} / "
+                      f"{p['merge']:,.1f} / {p['rest']:,.1f}) | {mw} | {p['sent'] / 1e6:,.1f} | {ms} |")
                 predictions.append({"L": level, "ranks": n, **p})
     if args.json_out:
         with open(args.json_out, "w") as f:
