@@ -9,6 +9,9 @@
 #if CONSUMER_GPU
 #include "lsvdag/gpu.h"
 #endif
+#if CONSUMER_MPI
+#include "lsvdag/mpi.h"
+#endif
 
 int main() {
   std::vector<std::array<uint32_t, 3>> voxels{{0, 0, 0}, {5, 6, 7}, {31, 31, 31}};
@@ -40,6 +43,23 @@ int main() {
   std::printf("lsvdag consumer: GPU (%s) %s\n", gpu->device().name.c_str(),
               gpuOk ? "ok" : "FAILED");
 #endif
+  bool mpiOk = true;
+#if CONSUMER_MPI
+  // The build through an MPI communicator: here MPI's singleton, one rank.
+  MPI_Init(nullptr, nullptr);
+  {
+    lsvdag::MpiCommunicator comm;
+    lsvdag::BuildOptions options;
+    options.communicator = &comm;
+    auto again = lsvdag::makeVoxelListSource(5, voxels);
+    auto ranked = again ? lsvdag::buildDag(**again, options) : again.status();
+    auto same = ranked ? lsvdag::encodeFile(ranked->dag, {{"producer", "lsvdag-consumer"}})
+                       : ranked.status();
+    mpiOk = same && *same == *bytes && ranked->stats.ranks == comm.size();
+    std::printf("lsvdag consumer: MPI (%d rank) %s\n", comm.size(), mpiOk ? "ok" : "FAILED");
+  }
+  MPI_Finalize();
+#endif
   std::printf("lsvdag consumer: %s (%zu bytes)\n", ok ? "ok" : "FAILED", bytes->size());
-  return ok && gpuOk ? 0 : 1;
+  return ok && gpuOk && mpiOk ? 0 : 1;
 }
