@@ -29,9 +29,12 @@ size_t countOf(const std::string& s, const std::string& part) {
 
 RunLimits mpiEnvironment() {
   RunLimits l;
-  // The CI machine runs as root; Open MPI asks for both to allow it.
+  // The CI machine runs as root; Open MPI asks for both to allow it. In a
+  // container that forbids reading another process's memory, Open MPI's
+  // shared-memory transport fails with its single-copy mode: copy twice.
   l.environment = {"OMPI_ALLOW_RUN_AS_ROOT=1", "OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1",
-                   "OMPI_MCA_rmaps_base_oversubscribe=1"};
+                   "OMPI_MCA_rmaps_base_oversubscribe=1",
+                   "OMPI_MCA_btl_vader_single_copy_mechanism=none"};
   return l;
 }
 
