@@ -150,8 +150,7 @@ Result<Run> run(Options& o, app::ProgressBar& bar, std::string* usage) {
   // Under mpirun, ranks other than 0 take part in the build of a mesh or
   // .vdb input and stop there; rank 0 goes on alone.
   const bool helper = o.in.communicator != nullptr && o.in.communicator->rank() != 0;
-  const bool built = o.inFormat == io::SceneFormat::kMesh || o.inFormat == io::SceneFormat::kVdb;
-  if (helper && !built) return Run{};
+  if (helper && !io::builtFromVoxels(o.inFormat)) return Run{};
   Result<io::Scene> loaded = app::readInput(o.input, o.in, o.threads, bar);
   bar.finish();
   if (!loaded) return loaded.status();

@@ -40,7 +40,7 @@ void writeLossyJson(app::JsonWriter& j, const LossyStats& r) {
 }  // namespace
 
 std::string statsJson(const Options& o, const Run& r) {
-  const bool built = o.inFormat == io::SceneFormat::kMesh || o.inFormat == io::SceneFormat::kVdb;
+  const bool built = io::builtFromVoxels(o.inFormat);
   const Run::Written& w = r.written;
   app::JsonWriter j;
   j.beginObject();

@@ -55,6 +55,12 @@ Status checkChunks(const std::vector<uint64_t>& chunks, int L, int C) {
   return Status::ok();
 }
 
+// The memory of each sort that merges level tables (the spilling tables'
+// two, and the owner's sort across ranks): a sixteenth of the limit.
+uint64_t sortShare(const BuildOptions& options) {
+  return std::max<uint64_t>(options.memoryLimit / 16, 1);
+}
+
 Result<std::unique_ptr<detail::LevelTables>> makeTables(int L, int C, const BuildOptions& options) {
   if (options.memoryLimit == 0) return detail::makeInMemoryLevelTables(L, C);
   detail::SpillOptions spill;
@@ -62,7 +68,7 @@ Result<std::unique_ptr<detail::LevelTables>> makeTables(int L, int C, const Buil
   // of the merge's two sorts; the rest is for the chunk workers and the
   // result, which grows to the size of the scene's Dag.
   spill.budgetBytes = std::max<uint64_t>(options.memoryLimit / 8, 1);
-  spill.sortBytes = std::max<uint64_t>(options.memoryLimit / 16, 1);
+  spill.sortBytes = sortShare(options);
   spill.tmpDir = options.tmpDir;
   spill.progress = options.progress;
   return detail::makeSpillingLevelTables(L, C, std::move(spill));
@@ -216,12 +222,9 @@ void buildTop(const std::vector<uint64_t>& chunks, detail::MergedLevels& merged,
 
 // Every rank's chunk size; the smallest is used by all.
 Result<int> commonChunkLevels(Communicator& comm, int C) {
-  std::vector<uint64_t> mine(static_cast<size_t>(comm.size()), 0);
-  mine[static_cast<size_t>(comm.rank())] = static_cast<uint64_t>(C);
-  LSVDAG_ASSIGN_OR_RETURN(std::vector<uint64_t> all, detail::sumOverRanks(comm, mine));
-  uint64_t smallest = static_cast<uint64_t>(C);
-  for (uint64_t c : all) smallest = std::min(smallest, c);
-  return static_cast<int>(smallest);
+  LSVDAG_ASSIGN_OR_RETURN(const std::vector<uint64_t> all,
+                          detail::gatherValues(comm, {static_cast<uint64_t>(C)}));
+  return static_cast<int>(*std::min_element(all.begin(), all.end()));
 }
 
 // buildDag() on every rank of options.communicator.
@@ -259,7 +262,7 @@ Result<BuildResult> buildAcrossRanks(VoxelSource& source, const BuildOptions& op
   detail::SpillCounters counters;
   detail::RankMergeOptions mo;
   if (options.memoryLimit > 0) {
-    mo.sortBytes = std::max<uint64_t>(options.memoryLimit / 16, 1);
+    mo.sortBytes = sortShare(options);
     mo.tmpDir = detail::spillDirectory(options.tmpDir);
     mo.counters = &counters;
   }

@@ -57,21 +57,6 @@ Status exchangeRecords(Communicator& comm, std::vector<std::vector<T>>& out, std
   return Status::ok();
 }
 
-// Every rank's single value, in rank order.
-Status allGatherValue(Communicator& comm, uint64_t value, std::vector<uint64_t>& values) {
-  std::vector<uint8_t> send(sizeof value), recv;
-  std::memcpy(send.data(), &value, sizeof value);
-  std::vector<uint64_t> counts;
-  LSVDAG_RETURN_IF_ERROR(comm.allGather(send, recv, counts));
-  if (recv.size() != static_cast<size_t>(comm.size()) * sizeof value) {
-    return internalError("the communicator's gather returned " + std::to_string(recv.size()) +
-                         " bytes");
-  }
-  values.resize(static_cast<size_t>(comm.size()));
-  std::memcpy(values.data(), recv.data(), recv.size());
-  return Status::ok();
-}
-
 // The owner of an occurrence's key: the rank that finds its first.
 uint32_t ownerOf(const LeafRec& r, uint32_t ranks) {
   return static_cast<uint32_t>(xxh64(&r.word, sizeof r.word) % ranks);
@@ -191,8 +176,7 @@ class RankMerger {
       return Status::ok();
     }();
     LSVDAG_RETURN_IF_ERROR(agree(comm_, s));
-    std::vector<uint64_t> counts;
-    LSVDAG_RETURN_IF_ERROR(allGatherValue(comm_, firstCount, counts));
+    LSVDAG_ASSIGN_OR_RETURN(const std::vector<uint64_t> counts, gatherValues(comm_, {firstCount}));
     uint64_t base = 0, total = 0;
     for (uint32_t j = 0; j < ranks_; ++j) {
       if (j < self_) base += counts[j];
@@ -413,20 +397,24 @@ Status agree(Communicator& comm, const Status& local) {
   return Status::ok();
 }
 
-Result<std::vector<uint64_t>> sumOverRanks(Communicator& comm,
+Result<std::vector<uint64_t>> gatherValues(Communicator& comm,
                                            const std::vector<uint64_t>& values) {
   std::vector<uint8_t> mine(values.size() * sizeof(uint64_t)), all;
   if (!values.empty()) std::memcpy(mine.data(), values.data(), mine.size());
   std::vector<uint64_t> counts;
   LSVDAG_RETURN_IF_ERROR(comm.allGather(mine, all, counts));
   if (all.size() != mine.size() * static_cast<size_t>(comm.size()))
-    return internalError("ranks summed different numbers of values");
+    return internalError("ranks gathered different numbers of values");
+  std::vector<uint64_t> gathered(all.size() / sizeof(uint64_t));
+  if (!all.empty()) std::memcpy(gathered.data(), all.data(), all.size());
+  return gathered;
+}
+
+Result<std::vector<uint64_t>> sumOverRanks(Communicator& comm,
+                                           const std::vector<uint64_t>& values) {
+  LSVDAG_ASSIGN_OR_RETURN(const std::vector<uint64_t> gathered, gatherValues(comm, values));
   std::vector<uint64_t> sum(values.size(), 0);
-  for (size_t at = 0; at < all.size(); at += sizeof(uint64_t)) {
-    uint64_t v = 0;
-    std::memcpy(&v, all.data() + at, sizeof v);
-    sum[(at / sizeof(uint64_t)) % values.size()] += v;
-  }
+  for (size_t i = 0; i < gathered.size(); ++i) sum[i % values.size()] += gathered[i];
   return sum;
 }
 

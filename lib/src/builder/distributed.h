@@ -23,6 +23,9 @@ namespace lsvdag::detail {
 /// "rank K: " when there is more than one rank.
 Status agree(Communicator& comm, const Status& local);
 
+/// Every rank's `values` (the same number on every rank), rank by rank.
+Result<std::vector<uint64_t>> gatherValues(Communicator& comm, const std::vector<uint64_t>& values);
+
 /// Every rank's `values` (the same number on every rank), summed over the ranks.
 Result<std::vector<uint64_t>> sumOverRanks(Communicator& comm, const std::vector<uint64_t>& values);
 

@@ -53,7 +53,7 @@ Status checkOptions(const std::string& path, SceneFormat format, const SceneOpti
                            ": NanoVDB input is not read (.nvdb is an output format only); read "
                            "the .vdb or .lsvdag file it was made from");
   }
-  const bool built = format == SceneFormat::kMesh || format == SceneFormat::kVdb;
+  const bool built = builtFromVoxels(format);
   if (format == SceneFormat::kMesh && o.levels == 0) {
     return invalidArgument(path + ": a mesh needs the levels of its scene (3 to 20)");
   }

@@ -40,6 +40,12 @@ LSVDAG_API SceneFormat sceneFormatOf(const std::string& path);
 /// "mesh", ".vdb", ".svdag", ".esvdag", ".ssvdag", ".lsvdag", ".nvdb" or "unknown".
 LSVDAG_API const char* sceneFormatName(SceneFormat format);
 
+/// Whether readScene() builds a scene of this format from its voxels with
+/// buildDag() (meshes and .vdb grids), so that the build's options apply.
+inline bool builtFromVoxels(SceneFormat format) {
+  return format == SceneFormat::kMesh || format == SceneFormat::kVdb;
+}
+
 struct SceneOptions {
   /// Levels L, 3 to 20: a mesh's scene is a cube of 2^L voxels per side
   /// (required); for a .vdb grid the least L to use (0: the grid's own
