@@ -12,22 +12,12 @@
 #include <vector>
 
 #include "builder/level_tables.h"
+#include "core/collectives.h"
 #include "core/spill_file.h"
 #include "lsvdag/communicator.h"
 #include "lsvdag/status.h"
 
 namespace lsvdag::detail {
-
-/// Makes every rank return the same status: ok if every rank's `local` is
-/// ok, else the failure of the lowest failing rank, its message prefixed with
-/// "rank K: " when there is more than one rank.
-Status agree(Communicator& comm, const Status& local);
-
-/// Every rank's `values` (the same number on every rank), rank by rank.
-Result<std::vector<uint64_t>> gatherValues(Communicator& comm, const std::vector<uint64_t>& values);
-
-/// Every rank's `values` (the same number on every rank), summed over the ranks.
-Result<std::vector<uint64_t>> sumOverRanks(Communicator& comm, const std::vector<uint64_t>& values);
 
 /// The scene's heights 2..C, on rank 0.
 struct RankMerge {
