@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "lsvdag/api.h"
+#include "lsvdag/communicator.h"
 #include "lsvdag/dag.h"
 #include "lsvdag/encoding.h"
 #include "lsvdag/progress.h"
@@ -96,6 +97,18 @@ struct LossyOptions {
   /// is identical for any value.
   uint64_t memoryLimit = 0;
   ProgressCallback progress;
+  /// A pass across ranks (docs/distributed.md): every rank of the
+  /// communicator calls compressLossy() with the same options, rank 0 with
+  /// the scene's Dag and the others with any Dag (an empty one: what
+  /// buildDag() across ranks leaves them), which they ignore. Rank 0 shares
+  /// its Dag with the others; each rank then searches its share of every
+  /// height (kPaper: of the topology groups and their islands;
+  /// kRateDistortion: of the members' nearest-target searches) and rank 0
+  /// gathers what they found, chooses and rewires. Rank 0's result equals
+  /// a pass in one process; the other ranks return an empty Dag and only
+  /// `ranks` and `sentBytes` of the stats. Every rank returns the same
+  /// status. Null, or a communicator of one rank: this process works alone.
+  Communicator* communicator = nullptr;
 };
 
 /// p and R in force for `options` (their defaults filled in for its method).
@@ -133,6 +146,10 @@ struct LSVDAG_API LossyStats {
   /// the budget's search tried (1 without a budget).
   double gain = 0;
   uint32_t selections = 0;
+  /// A pass across ranks (LossyOptions::communicator): the ranks (1 for a
+  /// pass in one process) and the bytes this rank sent to the others.
+  int ranks = 1;
+  uint64_t sentBytes = 0;
   double error() const {
     return voxels == 0 ? 0.0 : static_cast<double>(voxelsChanged) / static_cast<double>(voxels);
   }
@@ -146,7 +163,8 @@ struct LossyResult {
 };
 
 /// Runs the lossy pass over a canonical Dag. The result is canonical and a
-/// pure function of (dag, options without threads/progress/memoryLimit).
+/// pure function of (dag, options without threads/progress/memoryLimit/
+/// communicator).
 /// Every changed voxel lies inside a 2³ block that was non-empty in the input
 /// (kPaper, or looseTopology 0), a 4³ leaf (looseTopology 1) or an 8³
 /// height-3 node (2) that was; with maxError >= 0 the exact error never

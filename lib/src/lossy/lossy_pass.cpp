@@ -15,9 +15,11 @@
 #include <numeric>
 #include <optional>
 #include <string>
+#include <type_traits>
 #include <unordered_map>
 
 #include "core/bits.h"
+#include "core/collectives.h"
 #include "core/parallel.h"
 #include "dag/reduce.h"
 #include "dag/sizes.h"
@@ -25,6 +27,7 @@
 #include "lossy/islands.h"
 #include "lossy/leaf_similarity.h"
 #include "lossy/markov_clustering.h"
+#include "lossy/ranks.h"
 #include "lossy/rate_distortion.h"
 #include "lossy/reference_counts.h"
 #include "lossy/representatives.h"
@@ -296,10 +299,12 @@ struct FoundMerge {
 
 // Clusters islands whose vertices index `cand` (node ids of height h) and
 // appends their merges to `out`; `lowest[v]` is vertex v's candidate index.
+// With a share of several, only every ranks-th island of the largest-first
+// order is this rank's.
 void clusterIslands(const Dag& dag, int h, const std::vector<uint32_t>& cand,
                     const std::vector<uint32_t>& lowest, const std::vector<detail::Island>& islands,
-                    uint64_t m, const LossyOptions& options, int threads, uint64_t& clusters,
-                    std::vector<FoundMerge>& out) {
+                    uint64_t m, const LossyOptions& options, int threads, detail::Share share,
+                    uint64_t& clusters, std::vector<FoundMerge>& out) {
   std::vector<std::vector<FoundMerge>> perIsland(islands.size());
   std::vector<uint64_t> clusterCounts(islands.size(), 0);
   detail::MclOptions mcl;
@@ -312,6 +317,13 @@ void clusterIslands(const Dag& dag, int h, const std::vector<uint32_t>& cand,
   std::stable_sort(order.begin(), order.end(), [&](uint32_t a, uint32_t b) {
     return islands[a].edges.size() > islands[b].edges.size();
   });
+  if (!share.whole()) {
+    size_t kept = 0;
+    for (size_t slot = static_cast<size_t>(share.rank); slot < order.size();
+         slot += static_cast<size_t>(share.ranks))
+      order[kept++] = order[slot];
+    order.resize(kept);
+  }
   detail::parallelBlocks(order.size(), 8, threads, [&](size_t begin, size_t end) {
     for (size_t slot = begin; slot < end; ++slot) {
       const size_t k = order[slot];
@@ -339,6 +351,43 @@ void clusterIslands(const Dag& dag, int h, const std::vector<uint32_t>& cand,
   for (uint64_t c : clusterCounts) clusters += c;
   for (const std::vector<FoundMerge>& merges : perIsland)
     out.insert(out.end(), merges.begin(), merges.end());
+}
+
+// Across ranks: every rank's merges of one height, rank by rank, in
+// `found` on every rank, and the height's counts made of the ranks' shares
+// (of its islands at height 2, of its groups above) put together.
+Status gatherHeight(Communicator& comm, bool grouped, LossyHeightStats& hr,
+                    std::vector<FoundMerge>& found, uint64_t& sent) {
+  static_assert(std::is_trivially_copyable_v<FoundMerge>);
+  std::vector<uint8_t> mine;
+  detail::appendArray(mine, std::vector<uint64_t>{hr.edges, hr.islands, hr.largestIsland,
+                                                  hr.clusters, found.size()});
+  detail::appendArray(mine, found);
+  std::vector<uint8_t> all;
+  std::vector<uint64_t> counts;
+  LSVDAG_RETURN_IF_ERROR(comm.allGather(mine, all, counts));
+  sent += mine.size() * static_cast<uint64_t>(comm.size() - 1);
+  found.clear();
+  if (grouped) hr.edges = hr.islands = hr.largestIsland = 0;
+  hr.clusters = 0;
+  size_t at = 0;
+  for (uint64_t c : counts) {
+    if (c > all.size() - at) return internalError("a rank sent a partial list of merges");
+    detail::ArrayReader r(all.data() + at, c);
+    at += c;
+    std::vector<uint64_t> v;
+    std::vector<FoundMerge> theirs;
+    if (!r.read(v, 5) || !r.read(theirs, v[4]) || !r.done())
+      return internalError("a rank sent a partial list of merges");
+    if (grouped) {
+      hr.edges += v[0];
+      hr.islands += v[1];
+      hr.largestIsland = std::max(hr.largestIsland, v[2]);
+    }
+    hr.clusters += v[3];
+    found.insert(found.end(), theirs.begin(), theirs.end());
+  }
+  return Status::ok();
 }
 
 // Candidates compared and clustered at a time at one interior height (whole
@@ -401,15 +450,37 @@ uint64_t allowedVoxels(double fraction, uint64_t voxels) {
 
 // Both compressLossy()s: `owned`, when given, is `dag` itself, consumed by
 // the re-merge once nothing can fail any more.
-Result<LossyResult> compressLossyImpl(const Dag& dag, Dag* owned, const LossyOptions& options) {
-  LSVDAG_RETURN_IF_ERROR(checkOptions(options));
-  if (!isCanonical(dag))
-    return invalidArgument("the lossy pass needs a canonical Dag (see reduce())");
-  const int threads = detail::resolveThreads(options.threads);
+Result<LossyResult> compressLossyImpl(const Dag& input, Dag* owned, const LossyOptions& options) {
+  // Across ranks, rank 0's input is the scene; the others get a copy of it.
+  Communicator* comm =
+      options.communicator && options.communicator->size() > 1 ? options.communicator : nullptr;
+  const bool helper = comm && comm->rank() != 0;
+  Status valid = checkOptions(options);
+  if (valid.isOk() && !helper && !isCanonical(input))
+    valid = invalidArgument("the lossy pass needs a canonical Dag (see reduce())");
+  if (comm) valid = detail::agree(*comm, valid);
+  LSVDAG_RETURN_IF_ERROR(valid);
   LossyResult result;
   LossyStats& stats = result.stats;
+  Dag copy;
+  if (comm) {
+    stats.ranks = comm->size();
+    LSVDAG_RETURN_IF_ERROR(detail::shareDag(*comm, input, copy, stats.sentBytes));
+    if (helper) owned = nullptr;  // what this rank was given is not the scene
+  }
+  const Dag& dag = helper ? copy : input;
+  const detail::Share share{comm ? comm->rank() : 0, comm ? comm->size() : 1};
+  const int threads = detail::resolveThreads(options.threads);
   stats.voxels = detail::voxelCountOfWellFormed(dag);  // isCanonical() checked its structure
+  // A helper's result: empty, with what it sent.
+  auto helped = [&]() {
+    LossyResult r;
+    r.stats.ranks = stats.ranks;
+    r.stats.sentBytes = stats.sentBytes;
+    return r;
+  };
   if (dag.empty()) {
+    if (helper) return helped();
     result.dag = owned ? std::move(*owned) : dag;
     return result;
   }
@@ -441,10 +512,11 @@ Result<LossyResult> compressLossyImpl(const Dag& dag, Dag* owned, const LossyOpt
     if (options.transforms != LossyTransforms::kNone)
       classes = detail::symmetricClasses(dag, options.transforms == LossyTransforms::kReflections,
                                          threads);
-    auto chosen = detail::chooseRateDistortion(dag, erc, options,
-                                               allowedVoxels(options.maxError, stats.voxels),
-                                               threads, classes ? &*classes : nullptr, &erc);
+    auto chosen = detail::chooseRateDistortion(
+        dag, erc, options, allowedVoxels(options.maxError, stats.voxels), threads,
+        classes ? &*classes : nullptr, &erc, &stats.sentBytes);
     if (!chosen.isOk()) return chosen.status();
+    if (helper) return helped();
     detail::RateDistortionSelection& sel = chosen.value().selection;
     rewire = std::move(sel.rewire);
     transforms = std::move(sel.transforms);
@@ -502,33 +574,54 @@ Result<LossyResult> compressLossyImpl(const Dag& dag, Dag* owned, const LossyOpt
         }
         found.clear();
       };
+      // Across ranks, a rank clusters its share of the islands (height 2)
+      // or the islands of its share of the groups (above), and the merges
+      // are applied once every rank's are gathered.
       auto clusterBatch = [&](uint32_t n, EdgeParts&& parts, const std::vector<uint32_t>& nodes,
-                              const std::vector<uint32_t>& lowest, Clock::time_point t1) {
+                              const std::vector<uint32_t>& lowest, detail::Share islandShare,
+                              Clock::time_point t1) {
         hr.edges += edgeCount(parts);
         const std::vector<detail::Island> islands = detail::findIslands(n, std::move(parts));
         hr.islands += islands.size();
         for (const detail::Island& island : islands)
           hr.largestIsland = std::max<uint64_t>(hr.largestIsland, island.vertices.size());
-        clusterIslands(dag, h, nodes, lowest, islands, m, options, threads, hr.clusters, found);
-        if (options.maxError < 0) take();
+        clusterIslands(dag, h, nodes, lowest, islands, m, options, threads, islandShare,
+                       hr.clusters, found);
+        if (options.maxError < 0 && !comm) take();
         hr.clusteringSeconds += secondsSince(t1);
       };
+      Status stop;  // this rank's progress callback cancelled the pass
       if (h == kLeafHeight) {
         EdgeParts parts = leafEdges(dag, cand, m, threads, hr.comparisons);
         hr.similaritySeconds = secondsSince(t0);
         std::vector<uint32_t> lowest(cand.size());
         std::iota(lowest.begin(), lowest.end(), 0u);
-        clusterBatch(static_cast<uint32_t>(cand.size()), std::move(parts), cand, lowest,
+        clusterBatch(static_cast<uint32_t>(cand.size()), std::move(parts), cand, lowest, share,
                      Clock::now());
       } else if (cand.size() >= 2) {
         const Groups groups = topologyGroups(cand, topo, hr.comparisons);
         hr.similaritySeconds = secondsSince(t0);
         const size_t batch = batchCandidates(options.memoryLimit);
+        // This rank's groups: positions [from, to) of the sorted candidates.
+        size_t from = 0, to = groups.sorted.size();
+        if (comm) {
+          std::vector<uint64_t> cost;  // pairs compared, per group
+          std::vector<size_t> starts;
+          for (size_t p = 0; p < groups.sorted.size(); p = groups.end[p]) {
+            const uint64_t size = groups.end[p] - p;
+            starts.push_back(p);
+            cost.push_back(size * (size - 1) / 2 + 1);
+          }
+          const auto [g0, g1] =
+              detail::shareOfItems(cost.size(), share, [&](size_t g) { return cost[g]; });
+          from = g0 < starts.size() ? starts[g0] : groups.sorted.size();
+          to = g1 < starts.size() ? starts[g1] : groups.sorted.size();
+        }
         std::vector<std::pair<uint32_t, uint32_t>> byIndex;
         std::vector<uint32_t> local, nodes, lowest;
-        for (size_t first = 0; first < groups.sorted.size();) {
+        for (size_t first = from; first < to;) {
           size_t last = groups.end[first];
-          while (last < groups.sorted.size() && last - first < batch) last = groups.end[last];
+          while (last < to && last - first < batch) last = groups.end[last];
           // Batch-local ids follow candidate order, as the islands' do.
           byIndex.resize(last - first);
           for (size_t p = first; p < last; ++p)
@@ -546,13 +639,20 @@ Result<LossyResult> compressLossyImpl(const Dag& dag, Dag* owned, const LossyOpt
           EdgeParts parts = groupEdges(dag, h, cand, groups, first, last, local, m, threads);
           hr.similaritySeconds += secondsSince(s0);
           clusterBatch(static_cast<uint32_t>(byIndex.size()), std::move(parts), nodes, lowest,
-                       Clock::now());
+                       detail::Share{}, Clock::now());
           first = last;
           if (options.progress && !options.progress({"lossy", static_cast<uint64_t>(h - 2),
-                                                     static_cast<uint64_t>(top - 1)}))
-            return cancelled("the lossy pass was cancelled");
+                                                     static_cast<uint64_t>(top - 1)})) {
+            stop = cancelled("the lossy pass was cancelled");
+            break;
+          }
         }
       }
+      if (comm) {
+        LSVDAG_RETURN_IF_ERROR(detail::agree(*comm, stop));
+        LSVDAG_RETURN_IF_ERROR(gatherHeight(*comm, h > kLeafHeight, hr, found, stats.sentBytes));
+      }
+      LSVDAG_RETURN_IF_ERROR(stop);
       std::stable_sort(found.begin(), found.end(), [](const FoundMerge& x, const FoundMerge& y) {
         return x.lowest < y.lowest;
       });
@@ -565,9 +665,13 @@ Result<LossyResult> compressLossyImpl(const Dag& dag, Dag* owned, const LossyOpt
 
       if (options.progress && !options.progress({"lossy", static_cast<uint64_t>(h - 1),
                                                  static_cast<uint64_t>(top - 1)}))
-        return cancelled("the lossy pass was cancelled");
+        stop = cancelled("the lossy pass was cancelled");
+      if (comm) stop = detail::agree(*comm, stop);
+      LSVDAG_RETURN_IF_ERROR(stop);
     }
 
+    // Rank 0 chooses within the budget, rewires and measures alone.
+    if (helper) return helped();
     t2 = Clock::now();
     if (options.maxError >= 0) {
       merges = selectWithinBudget(dag, erc, merges, allowedVoxels(options.maxError, stats.voxels),

@@ -254,16 +254,19 @@ Height3Block height3BlockFn() { return height3BlockPortable; }
 // Height 2: the leaves one bit away (with freedom >= 1 also across 2³
 // blocks, so a block may empty or fill).
 void leafTargets(const Dag& dag, const std::vector<uint64_t>& erc,
-                 const std::vector<uint32_t>& reach, int freedom, int threads, HeightLists& lists) {
+                 const std::vector<uint32_t>& reach, int freedom, int threads, HeightLists& lists,
+                 Share share) {
   const size_t n = dag.leaves.size();
   // Every leaf word once (the Dag is reduced), looked up by hash.
   IdHashSet index(n);
   for (uint32_t i = 0; i < n; ++i)
     index.findOrInsert(mix64(dag.leaves[i]), i, [](uint32_t) { return false; });
   constexpr size_t kBlock = 4096;
-  std::vector<Part> parts((n + kBlock - 1) / kBlock);
-  parallelBlocks(n, kBlock, threads, [&](size_t begin, size_t end) {
-    Part& part = parts[begin / kBlock];
+  const auto [lo, hi] = shareOfItems(n, share, [&](size_t x) { return reach[x] > 0 ? 1 : 0; });
+  std::vector<Part> parts((hi - lo + kBlock - 1) / kBlock);
+  parallelBlocks(hi - lo, kBlock, threads, [&, lo = lo](size_t b0, size_t b1) {
+    const size_t begin = lo + b0, end = lo + b1;
+    Part& part = parts[b0 / kBlock];
     const FinishPart finish{part};
     for (uint32_t x = static_cast<uint32_t>(begin); x < end; ++x) {
       if (reach[x] == 0) continue;
@@ -294,7 +297,7 @@ void leafTargets(const Dag& dag, const std::vector<uint64_t>& erc,
 // (NearestList keeps the best by distance, ERC, id).
 void interiorTargets(const Dag& dag, int h, const std::vector<uint32_t>& hash,
                      const std::vector<uint64_t>& erc, const std::vector<uint32_t>& reach,
-                     uint64_t m, int freedom, int threads, HeightLists& lists) {
+                     uint64_t m, int freedom, int threads, HeightLists& lists, Share share) {
   const uint32_t n = dag.nodeCount(h);
   std::vector<uint32_t> order(n);
   // Groups of equal hash, each node's class inside its group (a hash
@@ -426,68 +429,75 @@ void interiorTargets(const Dag& dag, int h, const std::vector<uint32_t>& hash,
   const Height4Fn at4 = height4Fn();
   const InteriorLevel& l = dag.level(h);
   constexpr size_t kBlock = 256;
-  std::vector<Part> parts((n + kBlock - 1) / kBlock);
+  // This share's rows: about as many that search as every other share's.
+  const auto [rowsBegin, rowsEnd] = shareOfItems(n, share, [&](size_t i) {
+    return runEnd[i] - runBegin[i] > 1 && reach[order[i]] > 0 ? 1 : 0;
+  });
+  std::vector<Part> parts((rowsEnd - rowsBegin + kBlock - 1) / kBlock);
   // Each worker's leaf words, kept from block to block.
   std::vector<std::vector<uint64_t>> scratch(static_cast<size_t>(std::max(threads, 1)));
-  parallelBlocksOnWorkers(n, kBlock, threads, [&](size_t worker, size_t begin, size_t end) {
-    Part& part = parts[begin / kBlock];
-    const FinishPart finish{part};
-    bool any = false;
-    for (size_t i = begin; i < end && !any; ++i)
-      any = runEnd[i] - runBegin[i] > 1 && reach[order[i]] > 0;
-    if (!any) return;
-    // Height 3: the leaf words of the rows the scans can reach (within m of
-    // the block's first and last distance to the pivot) side by side, zero
-    // where a child is absent, so that a comparison is eight popcounts.
-    std::vector<uint64_t>& words = scratch[worker];
-    size_t span = 0;
-    bool packed = false;
-    if (h == 3) {
-      // The first position in [a, b) whose distance to the pivot is >= v (b if none).
-      auto firstAtLeast = [&](size_t a, size_t b, uint64_t v) {
-        while (a < b) {
-          const size_t mid = (a + b) / 2;
-          if (d1[order[mid]] < v) {
-            a = mid + 1;
-          } else {
-            b = mid;
+  parallelBlocksOnWorkers(
+      rowsEnd - rowsBegin, kBlock, threads,
+      [&, first = rowsBegin](size_t worker, size_t b0, size_t b1) {
+        const size_t begin = first + b0, end = first + b1;
+        Part& part = parts[b0 / kBlock];
+        const FinishPart finish{part};
+        bool any = false;
+        for (size_t i = begin; i < end && !any; ++i)
+          any = runEnd[i] - runBegin[i] > 1 && reach[order[i]] > 0;
+        if (!any) return;
+        // Height 3: the leaf words of the rows the scans can reach (within m of
+        // the block's first and last distance to the pivot) side by side, zero
+        // where a child is absent, so that a comparison is eight popcounts.
+        std::vector<uint64_t>& words = scratch[worker];
+        size_t span = 0;
+        bool packed = false;
+        if (h == 3) {
+          // The first position in [a, b) whose distance to the pivot is >= v (b if none).
+          auto firstAtLeast = [&](size_t a, size_t b, uint64_t v) {
+            while (a < b) {
+              const size_t mid = (a + b) / 2;
+              if (d1[order[mid]] < v) {
+                a = mid + 1;
+              } else {
+                b = mid;
+              }
+            }
+            return a;
+          };
+          const uint64_t firstD = d1[order[begin]], lastD = d1[order[end - 1]];
+          const size_t lo = firstAtLeast(runBegin[begin], begin, firstD > m ? firstD - m : 0);
+          const size_t hi = firstAtLeast(end - 1, runEnd[end - 1], lastD + m + 1);
+          span = lo;
+          // A block inside a large run of close pivot distances would gather most
+          // of the run for a few comparisons a row: it reads the leaves in place.
+          packed = hi - lo <= 16 * (end - begin);
+          // Every word is written below: resizing the kept buffer clears nothing.
+          if (packed) words.resize((hi - lo) * 8);
+          for (size_t i = lo; packed && i < hi; ++i) {
+            const uint32_t node = order[i];
+            uint64_t* w = &words[(i - lo) * 8];
+            uint32_t c = l.firstChild[node];
+            const uint8_t mask = l.masks[node];
+            for (int o = 0; o < 8; ++o) w[o] = (mask >> o & 1) ? dag.leaves[l.children[c++]] : 0;
           }
         }
-        return a;
-      };
-      const uint64_t firstD = d1[order[begin]], lastD = d1[order[end - 1]];
-      const size_t lo = firstAtLeast(runBegin[begin], begin, firstD > m ? firstD - m : 0);
-      const size_t hi = firstAtLeast(end - 1, runEnd[end - 1], lastD + m + 1);
-      span = lo;
-      // A block inside a large run of close pivot distances would gather most
-      // of the run for a few comparisons a row: it reads the leaves in place.
-      packed = hi - lo <= 16 * (end - begin);
-      // Every word is written below: resizing the kept buffer clears nothing.
-      if (packed) words.resize((hi - lo) * 8);
-      for (size_t i = lo; packed && i < hi; ++i) {
-        const uint32_t node = order[i];
-        uint64_t* w = &words[(i - lo) * 8];
-        uint32_t c = l.firstChild[node];
-        const uint8_t mask = l.masks[node];
-        for (int o = 0; o < 8; ++o) w[o] = (mask >> o & 1) ? dag.leaves[l.children[c++]] : 0;
-      }
-    }
-    if (h == 3 && packed) {
-      block3(context, words.data(), span, begin, end, part);
-      return;
-    }
-    for (size_t i = begin; i < end; ++i) {
-      const uint32_t x = order[i];
-      if (reach[x] == 0 || runEnd[i] - runBegin[i] < 2) continue;
-      NearestList list;
-      scanRow(context, i, list, part.comparisons, [&](size_t j, uint64_t limit) {
-        return h == 3   ? at3(dag, x, order[j])
-               : h == 4 ? at4(dag, x, order[j], limit, freedom)
-                        : subtreeDistance(dag, h, x, order[j], limit, freedom);
+        if (h == 3 && packed) {
+          block3(context, words.data(), span, begin, end, part);
+          return;
+        }
+        for (size_t i = begin; i < end; ++i) {
+          const uint32_t x = order[i];
+          if (reach[x] == 0 || runEnd[i] - runBegin[i] < 2) continue;
+          NearestList list;
+          scanRow(context, i, list, part.comparisons, [&](size_t j, uint64_t limit) {
+            return h == 3   ? at3(dag, x, order[j])
+                   : h == 4 ? at4(dag, x, order[j], limit, freedom)
+                            : subtreeDistance(dag, h, x, order[j], limit, freedom);
+          });
+          part.keep(x, list);
+        }
       });
-      part.keep(x, list);
-    }
-  });
   // The search's tables are done with before the lists are put together.
   for (std::vector<uint32_t>* v : {&order, &d1, &d2, &runBegin, &runEnd})
     std::vector<uint32_t>().swap(*v);

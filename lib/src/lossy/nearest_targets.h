@@ -8,6 +8,7 @@
 #include <memory>
 #include <vector>
 
+#include "lossy/ranks.h"
 #include "lsvdag/dag.h"
 
 namespace lsvdag::detail {
@@ -72,14 +73,20 @@ struct HeightLists {
 /// Height 2: each leaf x with reach[x] > 0 gets the leaves one bit away
 /// (with freedom >= 1 also across 2³ blocks). Fills members, first, near
 /// and comparisons of `lists`.
+///
+/// Both searches split their members in their order of search into shares
+/// of about equal count: with a `share` of several, only this one's members
+/// search, and the shares' lists put together in share order are the lists
+/// of the whole search.
 void leafTargets(const Dag& dag, const std::vector<uint64_t>& erc,
-                 const std::vector<uint32_t>& reach, int freedom, int threads, HeightLists& lists);
+                 const std::vector<uint32_t>& reach, int freedom, int threads, HeightLists& lists,
+                 Share share = {});
 
 /// Heights >= 3: each node x with reach[x] > 0 gets its nearest nodes within
 /// reach[x] voxels among those of equal `hash` and structure (up to
 /// `freedom`, as subtreeDistance()); m(h) bounds every reach.
 void interiorTargets(const Dag& dag, int h, const std::vector<uint32_t>& hash,
                      const std::vector<uint64_t>& erc, const std::vector<uint32_t>& reach,
-                     uint64_t m, int freedom, int threads, HeightLists& lists);
+                     uint64_t m, int freedom, int threads, HeightLists& lists, Share share = {});
 
 }  // namespace lsvdag::detail

@@ -24,8 +24,11 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cstring>
 #include <queue>
+#include <string>
 
+#include "core/collectives.h"
 #include "core/parallel.h"
 #include "lossy/exclusive_bytes.h"
 #include "lossy/nearest_targets.h"
@@ -38,6 +41,72 @@ using Clock = std::chrono::steady_clock;
 
 double secondsSince(Clock::time_point t0) {
   return std::chrono::duration<double>(Clock::now() - t0).count();
+}
+
+// Across ranks (LossyOptions::communicator) rank 0 runs the method and
+// the other ranks serve its target searches: before each height's search,
+// rank 0 broadcasts what to search (the difference factor, the height, the
+// floor of gains), every rank searches its share of the members, and rank 0
+// gathers the lists. The last command says that rank 0 is done, and how.
+struct Command {
+  uint8_t search = 0;  // 0: done (`code` and the message follow)
+  int32_t height = 0;
+  double diffFactor = 0;
+  double floor = 0;
+  uint32_t code = 0;
+};
+
+Status broadcastCommand(Communicator& comm, Command& c, std::string& message, uint64_t& sent) {
+  std::vector<uint8_t> bytes;
+  if (comm.rank() == 0) {
+    bytes.resize(sizeof c + message.size());
+    std::memcpy(bytes.data(), &c, sizeof c);
+    if (!message.empty()) std::memcpy(bytes.data() + sizeof c, message.data(), message.size());
+  }
+  LSVDAG_RETURN_IF_ERROR(broadcastFromRoot(comm, bytes, sent));
+  if (bytes.size() < sizeof c) return internalError("rank 0 sent a partial command");
+  std::memcpy(&c, bytes.data(), sizeof c);
+  message.assign(reinterpret_cast<const char*>(bytes.data() + sizeof c), bytes.size() - sizeof c);
+  return Status::ok();
+}
+
+// One share's plain lists (and their savings, where the share computed
+// them) as bytes, and back onto the end of the lists of the shares before.
+std::vector<uint8_t> packLists(const HeightLists& hl) {
+  std::vector<uint8_t> out;
+  appendArray(out, std::vector<uint64_t>{hl.members.size(), hl.near.size(), hl.saving.size(),
+                                         hl.comparisons});
+  appendArray(out, hl.members);
+  std::vector<uint32_t> node(hl.near.size());
+  std::vector<uint16_t> distance(hl.near.size());
+  for (size_t k = 0; k < hl.near.size(); ++k) {
+    node[k] = hl.near[k].node;
+    distance[k] = static_cast<uint16_t>(hl.near[k].distance);
+  }
+  appendArray(out, hl.first);
+  appendArray(out, node);
+  appendArray(out, distance);
+  appendArray(out, hl.saving);
+  return out;
+}
+
+Status unpackLists(const uint8_t* data, size_t size, HeightLists& hl) {
+  ArrayReader r(data, size);
+  std::vector<uint64_t> head;
+  std::vector<uint32_t> members, first, node;
+  std::vector<uint16_t> distance;
+  std::vector<uint64_t> saving;
+  if (!r.read(head, 4) || !r.read(members, head[0]) || !r.read(first, head[0] + 1) ||
+      !r.read(node, head[1]) || !r.read(distance, head[1]) || !r.read(saving, head[2]) ||
+      !r.done() || first.back() != node.size())
+    return internalError("a rank sent partial target lists");
+  const uint32_t base = hl.first.back();
+  hl.members.insert(hl.members.end(), members.begin(), members.end());
+  for (size_t i = 1; i < first.size(); ++i) hl.first.push_back(base + first[i]);
+  for (size_t k = 0; k < node.size(); ++k) hl.near.push_back({node[k], distance[k]});
+  hl.saving.insert(hl.saving.end(), saving.begin(), saving.end());
+  hl.comparisons += head[3];
+  return Status::ok();
 }
 
 enum : uint8_t {
@@ -70,6 +139,11 @@ struct RateDistortion::Impl {
   bool release = false;  // releaseAsItGoes()
   std::vector<std::vector<uint64_t>>* releasable = nullptr;
   double maxGain = 0;  // of every height's lists computed so far
+  // Across ranks: the communicator (null in one process), the bytes this
+  // rank sent, and this rank's share of each search.
+  Communicator* comm = nullptr;
+  uint64_t* sent = nullptr;
+  Share share;
 
   Impl(const Dag& d, const std::vector<std::vector<uint64_t>>& e, const LossyOptions& o, double p,
        uint64_t r, int t, bool k, const SymmetricClasses* c)
@@ -194,9 +268,16 @@ struct RateDistortion::Impl {
   // of gain >= floor are of use, so a member searches only as far as that
   // allows (and not at all when even distance 1 falls short): the same
   // selections at gains >= floor, for less work.
-  HeightLists computeLists(int h, double floor) {
+  // Across ranks rank 0 first says what to search; the other ranks return
+  // empty lists once they have sent their share's.
+  Result<HeightLists> computeLists(int h, double floor) {
     const auto t0 = Clock::now();
     HeightLists hl;
+    if (comm && comm->rank() == 0) {
+      Command c{1, h, diffFactor, floor, 0};
+      std::string none;
+      LSVDAG_RETURN_IF_ERROR(broadcastCommand(*comm, c, none, *sent));
+    }
     const std::vector<uint64_t>& e = erc[static_cast<size_t>(h)];
     const uint64_t m = std::min<uint64_t>(similarityThreshold(h, diffFactor), kMaxReach);
     // Savings before any merge: no target lies below this height yet when
@@ -235,22 +316,46 @@ struct RateDistortion::Impl {
     }
     const std::vector<uint64_t>& pe = plainErc[static_cast<size_t>(h)];
     if (h == kLeafHeight) {
-      leafTargets(plain, pe, reach, freedom, threads, hl);
+      leafTargets(plain, pe, reach, freedom, threads, hl, share);
     } else {
       interiorTargets(plain, h, hashes[static_cast<size_t>(h)], pe, reach, m, freedomAt(h), threads,
-                      hl);
+                      hl, share);
     }
     std::vector<uint32_t>().swap(reach);
-    if (classes) toClasses(h, hl);
-    hl.saving.resize(hl.members.size());
-    if (first) {
-      for (size_t i = 0; i < hl.members.size(); ++i) hl.saving[i] = saving[hl.members[i]];
-    } else {
+    // The savings of members found: by the share that found them, unless
+    // the members are to become classes first.
+    auto walkSavings = [&]() {
+      hl.saving.resize(hl.members.size());
       parallelBlocks(hl.members.size(), 256, threads, [&](size_t begin, size_t end) {
         ExclusiveWalk w;
         for (size_t i = begin; i < end; ++i)
           hl.saving[i] = exclusiveBytes(dag, erc, h, hl.members[i], w, nullptr);
       });
+    };
+    const bool walked = !classes && !first;
+    if (walked) walkSavings();
+    if (comm) {
+      std::vector<uint8_t> mine = packLists(hl), all;
+      std::vector<uint64_t> counts;
+      LSVDAG_RETURN_IF_ERROR(comm->gather(0, mine, all, counts));
+      if (comm->rank() != 0) {
+        *sent += mine.size();
+        return HeightLists{};
+      }
+      hl = HeightLists{};
+      size_t at = 0;
+      for (uint64_t c : counts) {
+        if (c > all.size() - at) return internalError("a rank sent partial target lists");
+        LSVDAG_RETURN_IF_ERROR(unpackLists(all.data() + at, c, hl));
+        at += c;
+      }
+    }
+    if (classes) toClasses(h, hl);
+    if (first) {
+      hl.saving.resize(hl.members.size());
+      for (size_t i = 0; i < hl.members.size(); ++i) hl.saving[i] = saving[hl.members[i]];
+    } else if (!walked) {
+      walkSavings();
     }
     std::vector<double> gain(hl.members.size());
     for (size_t i = 0; i < hl.members.size(); ++i)
@@ -287,7 +392,7 @@ Status RateDistortion::prepare() {
     const int top = s.dag.levels - 1;
     s.lists.resize(static_cast<size_t>(s.dag.levels));
     for (int h = top; h >= kLeafHeight; --h) {
-      s.lists[static_cast<size_t>(h)] = s.computeLists(h, 0);
+      LSVDAG_ASSIGN_OR_RETURN(s.lists[static_cast<size_t>(h)], s.computeLists(h, 0));
       if (!s.heightDone(h)) return cancelled("the lossy pass was cancelled");
     }
   }
@@ -296,6 +401,47 @@ Status RateDistortion::prepare() {
 }
 
 double RateDistortion::maxGain() const { return impl_->maxGain; }
+
+void RateDistortion::acrossRanks(Communicator& comm, uint64_t& sent) {
+  impl_->comm = &comm;
+  impl_->sent = &sent;
+  impl_->share = {comm.rank(), comm.size()};
+}
+
+Status RateDistortion::serve(const Dag& dag, const std::vector<std::vector<uint64_t>>& erc,
+                             const LossyOptions& options, uint64_t maxRefCount, int threads,
+                             const SymmetricClasses* classes, Communicator& comm, uint64_t& sent) {
+  // The hashes do not depend on the difference factor: computed once for
+  // every search that follows.
+  std::unique_ptr<Impl> s;
+  for (;;) {
+    Command c;
+    std::string message;
+    LSVDAG_RETURN_IF_ERROR(broadcastCommand(comm, c, message, sent));
+    if (!c.search) {
+      if (c.code == 0) return Status::ok();
+      return Status(static_cast<StatusCode>(c.code), "rank 0: " + message);
+    }
+    if (!s) {
+      s = std::make_unique<Impl>(dag, erc, options, c.diffFactor, maxRefCount, threads, false,
+                                 classes);
+      s->comm = &comm;
+      s->sent = &sent;
+      s->share = {comm.rank(), comm.size()};
+      s->computeHashes();
+    }
+    s->diffFactor = c.diffFactor;
+    LSVDAG_RETURN_IF_ERROR(s->computeLists(c.height, c.floor).status());
+  }
+}
+
+Status RateDistortion::finish(Communicator& comm, const Status& status, uint64_t& sent) {
+  Command c;
+  c.code = static_cast<uint32_t>(status.code());
+  std::string message = status.message();
+  LSVDAG_RETURN_IF_ERROR(broadcastCommand(comm, c, message, sent));
+  return status.isOk() ? status : Status(status.code(), "rank 0: " + status.message());
+}
 
 void RateDistortion::releaseAsItGoes(std::vector<std::vector<uint64_t>>* erc) {
   impl_->release = true;
@@ -331,7 +477,9 @@ Result<RateDistortionSelection> RateDistortion::select(double gain, double tieGa
   };
   for (int h = top; h >= kLeafHeight; --h) {
     HeightLists computed;
-    if (!s.keepLists) computed = s.computeLists(h, tieGain);
+    if (!s.keepLists) {
+      LSVDAG_ASSIGN_OR_RETURN(computed, s.computeLists(h, tieGain));
+    }
     const HeightLists& hl = s.keepLists ? s.lists[static_cast<size_t>(h)] : computed;
     LossyHeightStats& hr = sel.heights[static_cast<size_t>(h - kLeafHeight)];
     hr.height = h;

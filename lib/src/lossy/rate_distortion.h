@@ -73,6 +73,22 @@ class RateDistortion {
   /// rules allow.
   double maxGain() const;
 
+  /// Across ranks, on rank 0: each search of targets sends its command to
+  /// the other ranks (serve()), searches this rank's share and gathers
+  /// theirs. `sent` grows by the bytes sent; both must outlive this object.
+  void acrossRanks(Communicator& comm, uint64_t& sent);
+
+  /// The other ranks' side: searches their share of each search rank 0
+  /// asks for, over the same `dag`, `erc` and `classes` as rank 0's, until
+  /// rank 0 says it is done (finish()); returns rank 0's status.
+  static Status serve(const Dag& dag, const std::vector<std::vector<uint64_t>>& erc,
+                      const LossyOptions& options, uint64_t maxRefCount, int threads,
+                      const SymmetricClasses* classes, Communicator& comm, uint64_t& sent);
+
+  /// Rank 0: tells the serving ranks it is done, with `status`, which they
+  /// return (prefixed "rank 0: ").
+  static Status finish(Communicator& comm, const Status& status, uint64_t& sent);
+
  private:
   struct Impl;
   std::unique_ptr<Impl> impl_;
@@ -94,10 +110,15 @@ struct RateDistortionChoice {
 /// With `classes` (of `dag`) the merges are over classes up to symmetry.
 /// With `releasable` (the same object as `erc`) and no budget, each height of
 /// it is freed once the selection has passed it.
+/// Across ranks (options.communicator of several) every rank calls it with
+/// the same `dag`, `erc` and `classes`; rank 0 chooses, the others search
+/// their shares of its searches and return an empty choice; every rank
+/// returns the same status, and `sentBytes` (when given) grows by the bytes
+/// this rank sent.
 Result<RateDistortionChoice> chooseRateDistortion(
     const Dag& dag, const std::vector<std::vector<uint64_t>>& erc, const LossyOptions& options,
     uint64_t allowedVoxels, int threads, const SymmetricClasses* classes = nullptr,
-    std::vector<std::vector<uint64_t>>* releasable = nullptr);
+    std::vector<std::vector<uint64_t>>* releasable = nullptr, uint64_t* sentBytes = nullptr);
 
 /// The scene a selection makes of `dag`: reduced, canonical.
 Dag selectedScene(const Dag& dag, const SymmetricClasses* classes,

@@ -154,12 +154,14 @@ Dag selectedScene(const Dag& dag, const SymmetricClasses* classes,
                  : reduceRewired(dag, selection.rewire);
 }
 
-Result<RateDistortionChoice> chooseRateDistortion(const Dag& dag,
-                                                  const std::vector<std::vector<uint64_t>>& erc,
-                                                  const LossyOptions& options,
-                                                  uint64_t allowedVoxels, int threads,
-                                                  const SymmetricClasses* classes,
-                                                  std::vector<std::vector<uint64_t>>* releasable) {
+namespace {
+
+// chooseRateDistortion() on rank 0, or in one process (`comm` null).
+Result<RateDistortionChoice> choose(const Dag& dag, const std::vector<std::vector<uint64_t>>& erc,
+                                    const LossyOptions& options, uint64_t allowedVoxels,
+                                    int threads, const SymmetricClasses* classes,
+                                    std::vector<std::vector<uint64_t>>* releasable,
+                                    Communicator* comm, uint64_t& sent) {
   const bool budget = options.maxError >= 0 || options.maxBytes > 0;
   // Keeping every height's targets costs about 80 bytes per node.
   const bool keep =
@@ -168,6 +170,7 @@ Result<RateDistortionChoice> chooseRateDistortion(const Dag& dag,
     RateDistortion rd(dag, erc, options, effectiveDiffFactor(options),
                       effectiveMaxRefCount(options), threads, false, classes);
     rd.releaseAsItGoes(releasable);
+    if (comm) rd.acrossRanks(*comm, sent);
     RateDistortionChoice choice;
     LSVDAG_ASSIGN_OR_RETURN(choice.selection, rd.select(options.minGain));
     choice.gain = options.minGain;
@@ -181,6 +184,7 @@ Result<RateDistortionChoice> chooseRateDistortion(const Dag& dag,
   for (double p = effectiveDiffFactor(options);; p *= 2) {
     const bool canWiden = !options.diffFactor && p * 2 <= 16;
     RateDistortion r(dag, erc, options, p, effectiveMaxRefCount(options), threads, keep, classes);
+    if (comm) r.acrossRanks(*comm, sent);
     LSVDAG_RETURN_IF_ERROR(r.prepare());
     bool reached = true, everyFits = false;
     double extreme = 0;
@@ -215,6 +219,32 @@ Result<RateDistortionChoice> chooseRateDistortion(const Dag& dag,
                       std::to_string(static_cast<uint64_t>(extreme)) + " bytes in " +
                       encodingName(options.bytesEncoding));
   }
+}
+
+}  // namespace
+
+Result<RateDistortionChoice> chooseRateDistortion(
+    const Dag& dag, const std::vector<std::vector<uint64_t>>& erc, const LossyOptions& options,
+    uint64_t allowedVoxels, int threads, const SymmetricClasses* classes,
+    std::vector<std::vector<uint64_t>>* releasable, uint64_t* sentBytes) {
+  Communicator* comm =
+      options.communicator && options.communicator->size() > 1 ? options.communicator : nullptr;
+  uint64_t sent = 0;
+  if (!comm)
+    return choose(dag, erc, options, allowedVoxels, threads, classes, releasable, nullptr, sent);
+  if (comm->rank() != 0) {
+    const Status s = RateDistortion::serve(dag, erc, options, effectiveMaxRefCount(options),
+                                           threads, classes, *comm, sent);
+    if (sentBytes) *sentBytes += sent;
+    LSVDAG_RETURN_IF_ERROR(s);
+    return RateDistortionChoice{};
+  }
+  Result<RateDistortionChoice> chosen =
+      choose(dag, erc, options, allowedVoxels, threads, classes, releasable, comm, sent);
+  const Status done = RateDistortion::finish(*comm, chosen.status(), sent);
+  if (sentBytes) *sentBytes += sent;
+  LSVDAG_RETURN_IF_ERROR(done);
+  return chosen;
 }
 
 }  // namespace lsvdag::detail
