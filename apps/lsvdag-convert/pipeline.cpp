@@ -140,6 +140,17 @@ Status checkWritableFolder(const std::string& path, const char* what) {
   return Status::ok();
 }
 
+// Every rank learns whether rank 0 read the scene (the others' status is
+// theirs): a failure on rank 0 is reported there, the others fail quietly.
+Status agreeOnScene(Communicator& comm, const Status& loaded) {
+  std::vector<uint8_t> mine{static_cast<uint8_t>(loaded.isOk() ? 1 : 0)}, all;
+  std::vector<uint64_t> counts;
+  LSVDAG_RETURN_IF_ERROR(comm.allGather(mine, all, counts));
+  if (all.empty() || all[0] == 1) return Status::ok();
+  if (comm.rank() == 0) return loaded;
+  return ioError("rank 0 could not read the input");
+}
+
 }  // namespace
 
 Result<Run> run(Options& o, app::ProgressBar& bar, std::string* usage) {
@@ -148,13 +159,22 @@ Result<Run> run(Options& o, app::ProgressBar& bar, std::string* usage) {
     LSVDAG_RETURN_IF_ERROR(checkWritableFolder(o.statsPath, "--stats-json"));
   const auto t0 = Clock::now();
   // Under mpirun, ranks other than 0 take part in the build of a mesh or
-  // .vdb input and stop there; rank 0 goes on alone.
-  const bool helper = o.in.communicator != nullptr && o.in.communicator->rank() != 0;
-  if (helper && !io::builtFromVoxels(o.inFormat)) return Run{};
-  Result<io::Scene> loaded = app::readInput(o.input, o.in, o.threads, bar);
+  // .vdb input and in the lossy pass, and stop there; rank 0 goes on alone
+  // (and reads alone what is not built).
+  Communicator* comm = o.in.communicator;
+  const bool helper = comm != nullptr && comm->rank() != 0;
+  const bool lossyAcross = o.lossy && comm != nullptr && comm->size() > 1;
+  const bool built = io::builtFromVoxels(o.inFormat);
+  if (helper && !built && !lossyAcross) return Run{};
+  Result<io::Scene> loaded = helper && !built ? Result<io::Scene>(io::Scene{})
+                                              : app::readInput(o.input, o.in, o.threads, bar);
   bar.finish();
+  if (lossyAcross) {
+    // The ranks go on to the pass together only if rank 0 has the scene.
+    LSVDAG_RETURN_IF_ERROR(agreeOnScene(*comm, loaded.status()));
+  }
   if (!loaded) return loaded.status();
-  if (helper) return Run{};
+  if (helper && !lossyAcross) return Run{};
   const auto t1 = Clock::now();
   if (!o.quiet) {
     for (const std::string& note : loaded->notes)
@@ -174,9 +194,11 @@ Result<Run> run(Options& o, app::ProgressBar& bar, std::string* usage) {
     // faster with glibc's default.
     app::returnLargeFreesPromptly();
     o.lossyOptions.memoryLimit = app::remainingBudget(o.in.memoryLimitBytes) / 8;
+    if (lossyAcross) o.lossyOptions.communicator = comm;
     Result<LossyResult> lossy = compressLossy(std::move(dag), o.lossyOptions);
     bar.finish();
     if (!lossy) return lossy.status();
+    if (helper) return Run{};  // its share is searched; rank 0 writes
     dag = std::move(lossy->dag);
     r.lossy = std::move(lossy->stats);
     recordLossy(o.lossyOptions, *r.lossy, r.meta);

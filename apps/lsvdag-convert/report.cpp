@@ -18,6 +18,7 @@ void writeLossyJson(app::JsonWriter& j, const LossyStats& r) {
   j.key("error").value(r.error()).key("merges").value(r.merges);
   j.key("rewiring_seconds").value(r.rewiringSeconds).key("measure_seconds").value(r.measureSeconds);
   if (r.selections > 0) j.key("gain").value(r.gain).key("selections").value(r.selections);
+  j.key("ranks").value(r.ranks).key("sent_bytes").value(r.sentBytes);
   j.key("heights").beginArray();
   for (const LossyHeightStats& h : r.heights) {
     j.beginObject();
@@ -118,6 +119,10 @@ void printSummary(const Options& o, const Run& r) {
         static_cast<unsigned long long>(r.lossy->merges),
         static_cast<unsigned long long>(r.lossy->voxelsChanged),
         static_cast<unsigned long long>(r.lossy->voxels), 100.0 * r.lossy->error(), r.lossySeconds);
+    if (r.lossy->ranks > 1) {
+      std::printf("lossy pass across %d ranks: %.1f MB sent between them\n", r.lossy->ranks,
+                  static_cast<double>(r.lossy->sentBytes) / 1e6);
+    }
   }
 }
 

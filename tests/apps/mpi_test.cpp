@@ -4,6 +4,7 @@
 // dies fails the job with no output.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <string>
 #include <vector>
 
@@ -69,6 +70,11 @@ void expectSameFileOnRanks(const TempDir& dir, const std::string& input,
     if (ranks > 1 && built) {
       EXPECT_TRUE(has(r.out, "built across " + std::to_string(ranks) + " ranks"));
     }
+    // The lossy pass runs across the ranks, whatever the input.
+    const bool lossy = std::find(options.begin(), options.end(), "--lossy") != options.end();
+    EXPECT_EQ(has(r.out, "lossy pass across " + std::to_string(ranks) + " ranks"),
+              lossy && ranks > 1)
+        << r.out;
   }
 }
 
@@ -87,6 +93,7 @@ TEST(ConvertMpi, LossyIsIdenticalToOneProcess) {
   expectSameFileOnRanks(dir, kSample, {"--levels", "8", "--lossy"}, ".lsvdag");
   expectSameFileOnRanks(dir, kSample, {"--levels", "8", "--lossy", "--max-error", "0.01", "--zstd"},
                         ".lsvdag");
+  expectSameFileOnRanks(dir, kSample, {"--levels", "8", "--lossy", "--method", "paper"}, ".lsvdag");
 }
 
 TEST(ConvertMpi, VdbInputIsIdenticalToOneProcess) {
@@ -103,8 +110,21 @@ TEST(ConvertMpi, OutputsOtherThanLsvdagAndInputsThatAreNotBuilt) {
   expectSameFileOnRanks(dir, kSample, {"--levels", "7"}, ".svdag");
   const std::string in = dir.file("in.lsvdag");
   ASSERT_EQ(runApp(kConvert, {kSample, in, "--levels", "8"}).exitCode, 0);
-  // A .lsvdag input is not built: rank 0 converts it alone.
+  // A .lsvdag input is not built: rank 0 reads it alone, and the ranks
+  // share its lossy pass.
   expectSameFileOnRanks(dir, in, {"--lossy"}, ".lsvdag", false);
+  expectSameFileOnRanks(dir, in, {"--lossy", "--method", "paper"}, ".lsvdag", false);
+}
+
+TEST(ConvertMpi, AnInputRankZeroCannotReadEndsTheJobBeforeTheLossyPass) {
+  TempDir dir;
+  const std::string in = dir.write("broken.lsvdag", std::string(200, 'x'));
+  const std::string out = dir.file("out.lsvdag");
+  AppRun r = onRanks(2, {in, out, "--lossy"});
+  EXPECT_EQ(r.exitCode, 1) << r.err;
+  EXPECT_EQ(countOf(r.err, "lsvdag-convert: "), 1u) << r.err;
+  EXPECT_TRUE(has(r.err, in)) << r.err;
+  EXPECT_FALSE(fileExists(out));
 }
 
 TEST(ConvertMpi, ARankThatFailsFailsTheJobWithItsReason) {
