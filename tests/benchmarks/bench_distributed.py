@@ -10,6 +10,10 @@ prints a Markdown table: wall time (the median of the repeats), the ratio to one
 process, the peak RSS of each rank, the bytes the ranks sent one another
 (stats JSON build.sent_bytes) and rank 0's merge time (build.merge_seconds).
 
+With --lossy-method M every run adds --lossy --method M: the ranks share the lossy
+pass too, and the table adds the pass's time (seconds.lossy) and the bytes the ranks
+sent one another in it (lossy.sent_bytes); no cost model is fitted then.
+
 Then it fits the cost model of docs/distributed.md to the rows of the smallest
 two levels and prints its prediction, for --predict-levels at --predict-ranks, of
 the wall time and the bytes sent, next to the measured run when that level was
@@ -18,7 +22,8 @@ run too (give it in --levels).
   /usr/bin/python3 tests/benchmarks/bench_distributed.py --data DIR \
       [--model dragon.ply] [--levels 13 14 15] [--ranks 1 2 3] [--repeat 2] \
       [--threads 1] [--base-threads 2] [--memory-limit 8G] [--workdir DIR] \
-      [--predict-levels 15] [--predict-ranks 2] [--json-out results.json] \
+      [--predict-levels 15] [--predict-ranks 2] [--lossy-method rd|paper] \
+      [--json-out results.json] \
       [--convert build/release/apps/lsvdag-convert/lsvdag-convert] [--mpirun mpirun]
 DIR is the folder holding the models (tests/benchmarks/SOURCES.md names each
 one's public source). The machine's cores bound what more ranks can gain:
@@ -63,6 +68,8 @@ def run_one(args, convert, mesh, level, ranks, work, tag):
             "--memory-limit", args.memory_limit, "--stats-json", stats]
     if args.tmpdir:
         conv += ["--tmpdir", args.tmpdir]
+    if args.lossy_method:
+        conv += ["--lossy", "--method", args.lossy_method]
     timing = os.path.join(work, f"{tag}.time")
     if ranks == 0:
         cmd = ["/usr/bin/time", "-v", "-o", timing + ".0"] + conv
@@ -154,6 +161,8 @@ def main():
     ap.add_argument("--workdir")
     ap.add_argument("--predict-levels", type=int, nargs="*", default=[15])
     ap.add_argument("--predict-ranks", type=int, nargs="*", default=[2])
+    ap.add_argument("--lossy-method", choices=["rd", "paper"],
+                    help="add --lossy --method M to every run")
     ap.add_argument("--json-out")
     ap.add_argument("--convert", default=DEFAULT_CONVERT)
     ap.add_argument("--mpirun", default="mpirun")
@@ -190,12 +199,15 @@ def main():
             for r in runs[n]:
                 os.remove(r["out"])
 
+    lossy = bool(args.lossy_method)
     print(f"\n{args.model} (source: {SOURCES}), --memory-limit {args.memory_limit} per rank, "
           f"{os.cpu_count()} cores; one process -j {args.base_threads}, ranks -j {args.threads}; "
-          f"median of {args.repeat}\n")
+          f"median of {args.repeat}" + (f"; --lossy --method {args.lossy_method}" if lossy else "")
+          + "\n")
+    extra = " lossy pass s | lossy pass sent (MB) |" if lossy else ""
     print("| L | run | file bytes | cmp | wall s | vs one process | peak RSS per rank (MiB) "
-          "| sent between ranks (MB) | rank 0 merge s |")
-    print("|---:|---|---:|---|---:|---:|---|---:|---:|")
+          "| sent between ranks (MB) | rank 0 merge s |" + extra)
+    print("|---:|---|---:|---|---:|---:|---|---:|---:|" + ("---:|---:|" if lossy else ""))
     for level in args.levels:
         one = next(r for r in rows if r["L"] == level and r["ranks"] == 0)
         for r in (x for x in rows if x["L"] == level):
@@ -203,13 +215,18 @@ def main():
             rss = " / ".join(f"{k / 1024:.0f}" for k in r["rss_kb"])
             sent = r["json"].get("sent_bytes", 0) / 1e6
             merge = r["json"].get("merge_seconds", 0)
+            cells = ""
+            if lossy:
+                cells = (f" {r['json']['seconds']['lossy']:.2f} |"
+                         f" {r['json']['lossy'].get('sent_bytes', 0) / 1e6:.1f} |")
             print(f"| {level} | {name} | {r['bytes']:,} | {'identical' if r['identical'] else 'DIFFERS'} "
-                  f"| {r['wall']:.2f} | {one['wall'] / r['wall']:.2f}× | {rss} | {sent:.1f} | {merge:.2f} |")
+                  f"| {r['wall']:.2f} | {one['wall'] / r['wall']:.2f}× | {rss} | {sent:.1f} | {merge:.2f} |"
+                  + cells)
 
     fitted = [lv for lv in args.levels if all(any(r["L"] == lv and r["ranks"] == n for r in rows)
                                                for n in args.ranks)]
     predictions = []
-    if len(fitted) >= 2 and 1 in args.ranks and any(n > 1 for n in args.ranks):
+    if not lossy and len(fitted) >= 2 and 1 in args.ranks and any(n > 1 for n in args.ranks):
         model, growth, base = fit([r for r in rows if r["L"] in sorted(fitted)[:2]], fitted)
         m = model[base]
         print(f"\nCost model from L = {sorted(fitted)[0]} and {base}: per level ×"

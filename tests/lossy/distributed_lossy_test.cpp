@@ -47,8 +47,10 @@ void expectOneResult(const std::vector<Result<LossyResult>>& results,
     ASSERT_TRUE(result.isOk()) << result.status().message();
     const LossyStats& s = result->stats;
     EXPECT_EQ(s.ranks, ranks);
-    if (ranks > 1 && (r == 0 || !reference.dag.empty())) {
-      EXPECT_GT(s.sentBytes, 0u);  // rank 0 shares the Dag, the others send what they find
+    // All ranks together: rank 0 shares the Dag, the others send what they find.
+    EXPECT_EQ(s.sentBytes, results[0]->stats.sentBytes);
+    if (ranks > 1) {
+      EXPECT_GT(s.sentBytes, 0u);
     } else {
       EXPECT_EQ(s.sentBytes, 0u);
     }

@@ -107,7 +107,9 @@ struct LossyOptions {
   /// gathers what they found, chooses and rewires. Rank 0's result equals
   /// a pass in one process; the other ranks return an empty Dag and only
   /// `ranks` and `sentBytes` of the stats. Every rank returns the same
-  /// status. Null, or a communicator of one rank: this process works alone.
+  /// status for what the ranks do together; rank 0 alone may still fail
+  /// after that, when its progress callback cancels the final measure or
+  /// rewiring. Null, or a communicator of one rank: this process works alone.
   Communicator* communicator = nullptr;
 };
 
@@ -147,7 +149,8 @@ struct LSVDAG_API LossyStats {
   double gain = 0;
   uint32_t selections = 0;
   /// A pass across ranks (LossyOptions::communicator): the ranks (1 for a
-  /// pass in one process) and the bytes this rank sent to the others.
+  /// pass in one process) and the bytes they sent one another, all ranks
+  /// together.
   int ranks = 1;
   uint64_t sentBytes = 0;
   double error() const {

@@ -472,7 +472,16 @@ Result<LossyResult> compressLossyImpl(const Dag& input, Dag* owned, const LossyO
   const detail::Share share{comm ? comm->rank() : 0, comm ? comm->size() : 1};
   const int threads = detail::resolveThreads(options.threads);
   stats.voxels = detail::voxelCountOfWellFormed(dag);  // isCanonical() checked its structure
-  // A helper's result: empty, with what it sent.
+  // Where the ranks' work together ends: the bytes they sent one another,
+  // all together, on every rank.
+  auto addUpSent = [&]() -> Status {
+    if (!comm) return Status::ok();
+    LSVDAG_ASSIGN_OR_RETURN(const std::vector<uint64_t> sum,
+                            detail::sumOverRanks(*comm, {stats.sentBytes}));
+    stats.sentBytes = sum[0];
+    return Status::ok();
+  };
+  // A helper's result: empty, with the ranks and the bytes sent.
   auto helped = [&]() {
     LossyResult r;
     r.stats.ranks = stats.ranks;
@@ -480,6 +489,7 @@ Result<LossyResult> compressLossyImpl(const Dag& input, Dag* owned, const LossyO
     return r;
   };
   if (dag.empty()) {
+    LSVDAG_RETURN_IF_ERROR(addUpSent());
     if (helper) return helped();
     result.dag = owned ? std::move(*owned) : dag;
     return result;
@@ -516,6 +526,7 @@ Result<LossyResult> compressLossyImpl(const Dag& input, Dag* owned, const LossyO
         dag, erc, options, allowedVoxels(options.maxError, stats.voxels), threads,
         classes ? &*classes : nullptr, &erc, &stats.sentBytes);
     if (!chosen.isOk()) return chosen.status();
+    LSVDAG_RETURN_IF_ERROR(addUpSent());
     if (helper) return helped();
     detail::RateDistortionSelection& sel = chosen.value().selection;
     rewire = std::move(sel.rewire);
@@ -671,6 +682,7 @@ Result<LossyResult> compressLossyImpl(const Dag& input, Dag* owned, const LossyO
     }
 
     // Rank 0 chooses within the budget, rewires and measures alone.
+    LSVDAG_RETURN_IF_ERROR(addUpSent());
     if (helper) return helped();
     t2 = Clock::now();
     if (options.maxError >= 0) {
