@@ -24,14 +24,6 @@ const std::string kConvert = LSVDAG_CONVERT_EXE;
 const std::string kSample = LSVDAG_SAMPLE_MESH;
 const std::string kIoFaults = LSVDAG_IO_FAULTS;
 
-// A run under the sanitizers is about ten times slower: the injected faults
-// are tried at fewer points there.
-#if defined(__SANITIZE_ADDRESS__)
-constexpr bool kSanitized = true;
-#else
-constexpr bool kSanitized = false;
-#endif
-
 bool has(const std::string& s, const std::string& part) {
   return s.find(part) != std::string::npos;
 }

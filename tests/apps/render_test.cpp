@@ -1031,11 +1031,6 @@ TEST(RenderCli, ShadowsDarkenOnlyWhatTheLightCannotSee) {
 }
 
 #if LSVDAG_RENDER_HAS_GPU
-#if defined(__SANITIZE_ADDRESS__)
-constexpr bool kSanitized = true;
-#else
-constexpr bool kSanitized = false;
-#endif
 
 // --gpu casts the same rays through the compute shaders: the same file,
 // byte for byte, for every node encoding (under the sanitizers, where each

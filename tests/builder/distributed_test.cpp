@@ -78,9 +78,11 @@ TEST(DistributedBuild, VoxelScenesAreIdenticalToOneProcess) {
     BuildOptions base;
     base.threads = 1;
     const Dag reference = testing::buildFromVoxels(levels, voxels, base);
-    // L = 9 in chunks of 8^4: thousands of chunks, so fewer cases.
+    // L = 9 in chunks of 8^4: thousands of chunks, so fewer cases (under the
+    // sanitizers, 3 ranks only).
     const bool big = levels == 9;
-    for (int ranks : big ? std::vector<int>{2, 3} : std::vector<int>{1, 2, 3, 5}) {
+    for (int ranks : big ? (testing::kSanitized ? std::vector<int>{3} : std::vector<int>{2, 3})
+                         : std::vector<int>{1, 2, 3, 5}) {
       for (int chunkLevels :
            big ? std::vector<int>{levels - 1, levels} : std::vector<int>{4, levels}) {
         for (uint64_t limit : big ? std::vector<uint64_t>{0, uint64_t{1} << 16}

@@ -125,7 +125,10 @@ TEST(SpillingBuild, MeshesAreIdenticalToTheInMemoryBuild) {
     ASSERT_GT(voxelCount(reference), 1000u);
     for (int chunkLevels : {3, 5, levels}) {
       if (chunkLevels == 3 && levels > 7) continue;
+      // Under the sanitizers L = 9 is built once, spilling every chunk.
+      if (testing::kSanitized && levels == 9 && chunkLevels == levels) continue;
       for (uint64_t limit : {uint64_t{1}, uint64_t{1} << 20}) {
+        if (testing::kSanitized && levels == 9 && limit != 1) continue;
         SCOPED_TRACE("L=" + std::to_string(levels) + " C=" + std::to_string(chunkLevels) +
                      " limit=" + std::to_string(limit));
         BuildOptions options;

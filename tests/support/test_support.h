@@ -16,6 +16,21 @@
 
 namespace lsvdag::testing {
 
+/// Whether this is a build under AddressSanitizer (gcc or clang), which runs
+/// about ten times slower: the tests with the largest matrices try fewer
+/// cases there, the release run tries them all.
+#if defined(__SANITIZE_ADDRESS__)
+constexpr bool kSanitized = true;
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer)
+constexpr bool kSanitized = true;
+#else
+constexpr bool kSanitized = false;
+#endif
+#else
+constexpr bool kSanitized = false;
+#endif
+
 using Voxel = std::array<uint32_t, 3>;
 
 /// Morton code with x in the lowest bit of each triple, bit by bit (written
