@@ -69,12 +69,7 @@ void expectOneResult(const std::vector<Result<LossyResult>>& results,
       const LossyHeightStats &a = s.heights[k], &b = reference.stats.heights[k];
       SCOPED_TRACE("height " + std::to_string(b.height));
       EXPECT_EQ(a.candidates, b.candidates);
-      EXPECT_EQ(a.edges, b.edges);
-      EXPECT_EQ(a.islands, b.islands);
-      EXPECT_EQ(a.largestIsland, b.largestIsland);
-      EXPECT_EQ(a.clusters, b.clusters);
-      EXPECT_EQ(a.replaced, b.replaced);
-      EXPECT_EQ(a.voxelsChanged, b.voxelsChanged);
+      expectSameCounts(a, b);
       EXPECT_EQ(a.nodesAfter, b.nodesAfter);
     }
   }

@@ -114,15 +114,8 @@ TEST(LossyPass, SameOutputForAnyBatchSize) {
         const LossyResult batched = compress(dag, o);
         EXPECT_TRUE(identicalDags(whole.dag, batched.dag)) << limit << " bytes, " << t;
         ASSERT_EQ(batched.stats.heights.size(), whole.stats.heights.size());
-        for (size_t i = 0; i < whole.stats.heights.size(); ++i) {
-          const LossyHeightStats &a = whole.stats.heights[i], &b = batched.stats.heights[i];
-          EXPECT_EQ(a.edges, b.edges);
-          EXPECT_EQ(a.islands, b.islands);
-          EXPECT_EQ(a.largestIsland, b.largestIsland);
-          EXPECT_EQ(a.clusters, b.clusters);
-          EXPECT_EQ(a.replaced, b.replaced);
-          EXPECT_EQ(a.voxelsChanged, b.voxelsChanged);
-        }
+        for (size_t i = 0; i < whole.stats.heights.size(); ++i)
+          expectSameCounts(whole.stats.heights[i], batched.stats.heights[i]);
         EXPECT_EQ(batched.stats.voxelsChanged, whole.stats.voxelsChanged);
       }
     }

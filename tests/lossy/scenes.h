@@ -6,6 +6,8 @@
 #include <set>
 #include <vector>
 
+#include <gtest/gtest.h>
+
 #include "lsvdag/lossy.h"
 #include "support/test_support.h"
 
@@ -18,6 +20,17 @@ inline uint64_t bruteForceDifference(const VoxelSet& a, const VoxelSet& b) {
   for (const Voxel& v : a) d += b.count(v) ? 0 : 1;
   for (const Voxel& v : b) d += a.count(v) ? 0 : 1;
   return d;
+}
+
+// The counts of one height that do not depend on how the work was split
+// (threads, batches, ranks).
+inline void expectSameCounts(const LossyHeightStats& a, const LossyHeightStats& b) {
+  EXPECT_EQ(a.edges, b.edges);
+  EXPECT_EQ(a.islands, b.islands);
+  EXPECT_EQ(a.largestIsland, b.largestIsland);
+  EXPECT_EQ(a.clusters, b.clusters);
+  EXPECT_EQ(a.replaced, b.replaced);
+  EXPECT_EQ(a.voxelsChanged, b.voxelsChanged);
 }
 
 // A noisy shell: surface-like, so that many subtrees are rare and similar.
