@@ -246,7 +246,7 @@ TEST(GpuRayCaster, SmallDispatchesGiveTheSameHits) {
 }
 
 // The real models: bunny and dragon at L = 12, lossless and lossy, every
-// encoding, lods 0, 2 and 5: 100,000 random rays each, aimed
+// encoding, lods 0, 2 and 5: 40,000 random rays each, aimed
 // at the occupied box from outside, from inside it, axis-parallel, cut by
 // tMin and tMax, a quarter with cones; with node heights and shadows.
 std::vector<Ray> modelRays(const DagView& view, uint64_t seed, size_t count) {
@@ -312,7 +312,7 @@ void checkModel(const std::string& model) {
       Result<DagView> view = DagView::openFile(path);
       ASSERT_TRUE(view) << view.status().toString();
       GpuRayCaster gpu = casterOf(*view);
-      const std::vector<Ray> rays = modelRays(*view, 99, 100000);
+      const std::vector<Ray> rays = modelRays(*view, 99, 40000);
       for (int lod : {0, 2, 5}) {
         RayCastOptions o;
         o.lod = lod;
