@@ -3,8 +3,11 @@
 # clang, AddressSanitizer + UndefinedBehaviorSanitizer, the library
 # instrumented too) for SECONDS of CPU time each, JOBS at a time, on their seed corpus, and
 # prints a Markdown table: executions, CPU seconds, coverage edges and features
-# at the end, corpus size, and crashes (inputs left in
-# build/fuzz/campaign/findings).
+# at the end, corpus size, and crashes (crash, leak, timeout and out-of-memory
+# inputs, left in build/fuzz/campaign/findings; the slow units libFuzzer also
+# leaves there, inputs that took over 10 s of wall time, are listed below the
+# table with their time when run again alone: under nice, a busy machine makes
+# any input slow).
 #   tests/reliability/fuzz_campaign.sh SECONDS [JOBS [TARGET...]]
 # TARGETs are names such as lsvdag_decode (all targets when none is given). The
 # binaries are copied into build/fuzz/campaign/bin first, so the fuzzers can be
@@ -35,10 +38,20 @@ table() {
     cov=$(echo "$last" | awk '{print $2}')
     ft=$(echo "$last" | awk '{print $4}')
     corp=$(echo "$last" | awk '{print $6}')
-    crashes=$(ls "$out/findings" 2>/dev/null | grep -c "^$name-" || true)
+    crashes=$(ls "$out/findings" 2>/dev/null | grep -cE "^$name-(crash|leak|timeout|oom)-" || true)
     rc=$(cat "$out/$name.rc" 2>/dev/null || echo running)
     [ "$rc" != 0 ] && crashes="$crashes (exit $rc)"
     echo "| $name | $secs | ${execs:-?} | ${rate:-?} | $cpu | ${cov:-?} | ${ft:-?} | ${corp:-?} | $crashes |"
+  done
+  local slow
+  for slow in "$out"/findings/*-slow-unit-*; do
+    [ -f "$slow" ] || continue
+    local target alone
+    target=$(basename "$slow" | sed 's/-slow-unit-.*//')
+    alone=$(/usr/bin/time -f '%e' -o "$out/slow.time" "$out/bin/lsvdag_fuzz_$target" "$slow" \
+      >/dev/null 2>&1 && tail -1 "$out/slow.time")
+    echo
+    echo "slow unit of $target: $(basename "$slow"), ${alone:-?} s when run again alone"
   done
 }
 
