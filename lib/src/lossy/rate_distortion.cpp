@@ -109,6 +109,47 @@ Status unpackLists(const uint8_t* data, size_t size, HeightLists& hl) {
   return Status::ok();
 }
 
+// Across ranks, node x of n is in rank j's range when
+// rangeBegin(n, j) <= x < rangeBegin(n, j + 1).
+size_t rangeBegin(size_t n, int j, int ranks) {
+  return static_cast<size_t>(static_cast<uint64_t>(n) * static_cast<uint64_t>(j) /
+                             static_cast<uint64_t>(ranks));
+}
+
+// Each rank computed `values` for its range only: every range onto every
+// rank (`everyRank`), or onto rank 0 alone.
+Status shareRanges(Communicator& comm, std::vector<uint32_t>& values, bool everyRank,
+                   uint64_t& sent) {
+  const size_t n = values.size();
+  const int ranks = comm.size(), me = comm.rank();
+  const size_t begin = rangeBegin(n, me, ranks), end = rangeBegin(n, me + 1, ranks);
+  std::vector<uint8_t> mine((end - begin) * sizeof(uint32_t)), all;
+  if (!mine.empty()) std::memcpy(mine.data(), values.data() + begin, mine.size());
+  std::vector<uint64_t> counts;
+  if (everyRank) {
+    LSVDAG_RETURN_IF_ERROR(comm.allGather(mine, all, counts));
+    sent += mine.size() * static_cast<uint64_t>(ranks - 1);
+  } else {
+    LSVDAG_RETURN_IF_ERROR(comm.gather(0, mine, all, counts));
+    if (me != 0) {
+      sent += mine.size();
+      return Status::ok();
+    }
+  }
+  if (counts.size() != static_cast<size_t>(ranks))
+    return internalError("the ranks sent the wrong number of ranges");
+  size_t at = 0;
+  for (int j = 0; j < ranks; ++j) {
+    const size_t b = rangeBegin(n, j, ranks), e = rangeBegin(n, j + 1, ranks);
+    const size_t bytes = (e - b) * sizeof(uint32_t);
+    if (counts[static_cast<size_t>(j)] != bytes || at + bytes > all.size())
+      return internalError("rank " + std::to_string(j) + " sent a partial range");
+    if (bytes != 0) std::memcpy(values.data() + b, all.data() + at, bytes);
+    at += bytes;
+  }
+  return Status::ok();
+}
+
 enum : uint8_t {
   kNoMember = 1,    // may not be replaced
   kNoTarget = 2,    // may not be a target
@@ -290,9 +331,14 @@ struct RateDistortion::Impl {
     // At heights <= 4 a saving is at most 73 nodes' bytes: 32 bits hold it.
     std::vector<uint32_t> saving(first ? n : 0, 0);
     std::vector<uint32_t> reach(n, 0);
-    parallelBlocks(n, 1024, threads, [&](size_t begin, size_t end) {
+    // Across ranks the savings, most of a low height's work, are split: each
+    // rank bounds the reach of its range of nodes, and the ranks exchange them.
+    const bool split = comm && first;
+    const size_t from = split ? rangeBegin(n, share.rank, share.ranks) : 0;
+    const size_t to = split ? rangeBegin(n, share.rank + 1, share.ranks) : n;
+    parallelBlocks(to - from, 1024, threads, [&](size_t b0, size_t b1) {
       ExclusiveWalk w;
-      for (size_t x = begin; x < end; ++x) {
+      for (size_t x = from + b0; x < from + b1; ++x) {
         if (e[x] > maxRefCount) continue;
         reach[x] = static_cast<uint32_t>(m);
         if (!first) continue;
@@ -307,6 +353,10 @@ struct RateDistortion::Impl {
         }
       }
     });
+    if (split) {
+      LSVDAG_RETURN_IF_ERROR(shareRanges(*comm, reach, true, *sent));
+      LSVDAG_RETURN_IF_ERROR(shareRanges(*comm, saving, false, *sent));  // rank 0 ranks by them
+    }
     if (classes) {
       // A class searches from each of its nodes.
       const std::vector<compact::Ref>& of = classes->classOf[static_cast<size_t>(h)];
