@@ -52,9 +52,10 @@ std::pair<size_t, size_t> shareOfItems(size_t n, Share s, const Cost& cost) {
 }
 
 /// Rank 0's `dag` on every rank: rank 0 keeps it where it is, the others
-/// receive it in `copy` (their `dag` is not read). Array by array, so a
-/// rank holds at most one array twice at a time. `sent` grows by what leaves
-/// this rank.
+/// receive it in `copy` (their `dag` is not read). Array by array, so
+/// beside the Dag a rank holds the bytes of one array at a time (rank 0
+/// twice: packed, and as the broadcast returns them). `sent` grows by what
+/// leaves this rank.
 Status shareDag(Communicator& comm, const Dag& dag, Dag& copy, uint64_t& sent);
 
 }  // namespace lsvdag::detail
