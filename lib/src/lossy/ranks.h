@@ -21,6 +21,17 @@ struct Share {
   bool whole() const { return ranks <= 1; }
 };
 
+/// The items [begin, end) of share `s` when items 0..n-1 are split in order
+/// into s.ranks runs of equal count (to one item).
+inline std::pair<size_t, size_t> equalShare(size_t n, Share s) {
+  if (s.whole()) return {0, n};
+  auto at = [&](int j) {
+    return static_cast<size_t>(static_cast<uint64_t>(n) * static_cast<uint64_t>(j) /
+                               static_cast<uint64_t>(s.ranks));
+  };
+  return {at(s.rank), at(s.rank + 1)};
+}
+
 /// The items [begin, end) of share `s` when items 0..n-1, of cost
 /// `cost(i)`, are split in order into s.ranks runs of about equal cost
 /// (by count where every cost is 0). The runs cover 0..n-1 and depend
@@ -31,16 +42,17 @@ std::pair<size_t, size_t> shareOfItems(size_t n, Share s, const Cost& cost) {
   __extension__ typedef unsigned __int128 Uint128;
   Uint128 total = 0;
   for (size_t i = 0; i < n; ++i) total += cost(i);
+  if (total == 0) return equalShare(n, s);
   const uint64_t ranks = static_cast<uint64_t>(s.ranks), me = static_cast<uint64_t>(s.rank);
   // Item i goes to the share its cost so far falls in.
-  auto owner = [&](size_t i, Uint128 before) -> uint64_t {
-    const Uint128 o = total == 0 ? static_cast<Uint128>(i) * ranks / n : before * ranks / total;
+  auto owner = [&](Uint128 before) -> uint64_t {
+    const Uint128 o = before * ranks / total;
     return static_cast<uint64_t>(o < ranks ? o : ranks - 1);
   };
   size_t begin = n, end = n;
   Uint128 before = 0;
   for (size_t i = 0; i < n; ++i) {
-    const uint64_t o = owner(i, before);
+    const uint64_t o = owner(before);
     if (o == me && begin == n) begin = i;
     if (o > me) {
       end = i;

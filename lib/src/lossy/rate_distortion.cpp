@@ -109,20 +109,13 @@ Status unpackLists(const uint8_t* data, size_t size, HeightLists& hl) {
   return Status::ok();
 }
 
-// Across ranks, node x of n is in rank j's range when
-// rangeBegin(n, j) <= x < rangeBegin(n, j + 1).
-size_t rangeBegin(size_t n, int j, int ranks) {
-  return static_cast<size_t>(static_cast<uint64_t>(n) * static_cast<uint64_t>(j) /
-                             static_cast<uint64_t>(ranks));
-}
-
 // Each rank computed `values` for its range only: every range onto every
 // rank (`everyRank`), or onto rank 0 alone.
 Status shareRanges(Communicator& comm, std::vector<uint32_t>& values, bool everyRank,
                    uint64_t& sent) {
   const size_t n = values.size();
   const int ranks = comm.size(), me = comm.rank();
-  const size_t begin = rangeBegin(n, me, ranks), end = rangeBegin(n, me + 1, ranks);
+  const auto [begin, end] = equalShare(n, {me, ranks});
   std::vector<uint8_t> mine((end - begin) * sizeof(uint32_t)), all;
   if (!mine.empty()) std::memcpy(mine.data(), values.data() + begin, mine.size());
   std::vector<uint64_t> counts;
@@ -140,7 +133,7 @@ Status shareRanges(Communicator& comm, std::vector<uint32_t>& values, bool every
     return internalError("the ranks sent the wrong number of ranges");
   size_t at = 0;
   for (int j = 0; j < ranks; ++j) {
-    const size_t b = rangeBegin(n, j, ranks), e = rangeBegin(n, j + 1, ranks);
+    const auto [b, e] = equalShare(n, {j, ranks});
     const size_t bytes = (e - b) * sizeof(uint32_t);
     if (counts[static_cast<size_t>(j)] != bytes || at + bytes > all.size())
       return internalError("rank " + std::to_string(j) + " sent a partial range");
@@ -185,6 +178,11 @@ struct RateDistortion::Impl {
   Communicator* comm = nullptr;
   uint64_t* sent = nullptr;
   Share share;
+  void acrossRanks(Communicator& c, uint64_t& s) {
+    comm = &c;
+    sent = &s;
+    share = {c.rank(), c.size()};
+  }
 
   Impl(const Dag& d, const std::vector<std::vector<uint64_t>>& e, const LossyOptions& o, double p,
        uint64_t r, int t, bool k, const SymmetricClasses* c)
@@ -334,8 +332,8 @@ struct RateDistortion::Impl {
     // Across ranks the savings, most of a low height's work, are split: each
     // rank bounds the reach of its range of nodes, and the ranks exchange them.
     const bool split = comm && first;
-    const size_t from = split ? rangeBegin(n, share.rank, share.ranks) : 0;
-    const size_t to = split ? rangeBegin(n, share.rank + 1, share.ranks) : n;
+    const std::pair<size_t, size_t> range = equalShare(n, split ? share : Share{});
+    const size_t from = range.first, to = range.second;
     parallelBlocks(to - from, 1024, threads, [&](size_t b0, size_t b1) {
       ExclusiveWalk w;
       for (size_t x = from + b0; x < from + b1; ++x) {
@@ -453,9 +451,7 @@ Status RateDistortion::prepare() {
 double RateDistortion::maxGain() const { return impl_->maxGain; }
 
 void RateDistortion::acrossRanks(Communicator& comm, uint64_t& sent) {
-  impl_->comm = &comm;
-  impl_->sent = &sent;
-  impl_->share = {comm.rank(), comm.size()};
+  impl_->acrossRanks(comm, sent);
 }
 
 Status RateDistortion::serve(const Dag& dag, const std::vector<std::vector<uint64_t>>& erc,
@@ -475,9 +471,7 @@ Status RateDistortion::serve(const Dag& dag, const std::vector<std::vector<uint6
     if (!s) {
       s = std::make_unique<Impl>(dag, erc, options, c.diffFactor, maxRefCount, threads, false,
                                  classes);
-      s->comm = &comm;
-      s->sent = &sent;
-      s->share = {comm.rank(), comm.size()};
+      s->acrossRanks(comm, sent);
       s->computeHashes();
     }
     s->diffFactor = c.diffFactor;
