@@ -1,5 +1,5 @@
 # Bytes to structure, without Draco or OpenVDB (lsvdag_io_parsers).
-target_sources(lsvdag_io_parsers PRIVATE mesh/gltf_scan.cpp mesh/mesh_text.cpp mesh/obj.cpp
+target_sources(lsvdag_io_parsers PRIVATE mesh/gltf_scan.cpp mesh/json.cpp mesh/mesh_text.cpp mesh/obj.cpp
                                          mesh/ply.cpp mesh/stl.cpp
                                          vdb/mask_blocks.cpp vdb/preparse.cpp)
 # The adapters over Draco and OpenVDB, the paper tool's files and the scene reader.

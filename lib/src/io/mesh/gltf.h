@@ -1,7 +1,7 @@
 // glTF 2.0 (.gltf and .glb) scenes as meshes (mesh_formats.h, io::readMesh).
 //
 // Two halves. gltf_scan.cpp (lsvdag_io_parsers, no Draco) parses the
-// container and the JSON, checks everything the scene's geometry depends on
+// container and the JSON (json.h), checks everything the scene's geometry depends on
 // and writes a sanitized .glb: only the default scene, the nodes it reaches,
 // its triangle primitives (POSITION and indices, Draco-compressed or not),
 // their accessors and buffer views copied into one binary chunk. gltf.cpp
