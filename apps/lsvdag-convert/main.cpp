@@ -65,7 +65,23 @@ static int mainBody(int argc, char** argv) {
       if (place.rank == 0) std::cerr << program << ": " << error << "\n";
       return app::kExitFailure;
     }
-    if (ranks) o.in.communicator = &ranks->communicator();
+    if (ranks) {
+      // A launcher of another MPI (mpiexec of MPICH under an Open MPI build)
+      // starts N processes that each see a world of one: N whole conversions
+      // writing the same output. The launcher's place and MPI's must agree.
+      const Communicator& c = ranks->communicator();
+      if (c.size() != place.size || c.rank() != place.rank) {
+        if (place.rank == 0) {
+          std::cerr << program << ": the launcher started this process as rank " << place.rank
+                    << " of " << place.size << ", but MPI sees rank " << c.rank() << " of "
+                    << c.size()
+                    << ": start lsvdag-convert with the mpirun or srun of the MPI it was built "
+                       "with\n";
+        }
+        return app::kExitFailure;
+      }
+      o.in.communicator = &ranks->communicator();
+    }
     if (place.rank != 0) o.quiet = true;
   }
 

@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "support/run_app.h"
@@ -158,6 +159,44 @@ TEST(ConvertMpi, ARankThatDiesEndsTheJobWithoutOutput) {
   EXPECT_NE(r.exitCode, 0);
   EXPECT_FALSE(fileExists(out));
   EXPECT_EQ(listDir(dir.path()).size(), 0u) << "a temporary or spill file was left";
+}
+
+// The launcher's place comes from its environment (Open MPI's, Hydra's and
+// Slurm's PMI, PMIx under Slurm). Set by hand, with no mpirun, MPI starts a
+// world of one: a job of one rank converts as one process, and a job of two
+// whose MPI sees one is refused, with no output, by the rank 0 of the
+// launcher alone (what an MPI that is not the launcher's does).
+TEST(ConvertMpi, TheLauncherPlaceMustBeMpis) {
+  TempDir dir;
+  const std::string single = dir.file("single.lsvdag");
+  ASSERT_EQ(runApp(kConvert, {kSample, single, "--levels", "6"}).exitCode, 0);
+  const std::vector<std::pair<std::string, std::string>> launchers = {
+      {"PMI_SIZE", "PMI_RANK"}, {"SLURM_NTASKS", "PMIX_RANK"}};
+  for (const auto& [sizeVar, rankVar] : launchers) {
+    SCOPED_TRACE(sizeVar + " and " + rankVar);
+    RunLimits one = mpiEnvironment();
+    one.environment.push_back(sizeVar + "=1");
+    one.environment.push_back(rankVar + "=0");
+    const std::string out = dir.file("one-" + sizeVar + ".lsvdag");
+    AppRun r = runApp(kConvert, {kSample, out, "--levels", "6"}, one);
+    ASSERT_EQ(r.exitCode, 0) << r.err;
+    EXPECT_TRUE(readBytes(out) == readBytes(single));
+    for (int rank : {0, 1}) {
+      RunLimits two = mpiEnvironment();
+      two.environment.push_back(sizeVar + "=2");
+      two.environment.push_back(rankVar + "=" + std::to_string(rank));
+      const std::string refused = dir.file("two-" + std::to_string(rank) + ".lsvdag");
+      AppRun t = runApp(kConvert, {kSample, refused, "--levels", "6"}, two);
+      EXPECT_EQ(t.exitCode, 1) << t.err;
+      EXPECT_FALSE(fileExists(refused));
+      if (rank == 0) {
+        EXPECT_TRUE(has(t.err, "as rank 0 of 2, but MPI sees rank 0 of 1")) << t.err;
+      } else {
+        EXPECT_EQ(t.err, "");
+      }
+      EXPECT_EQ(t.out, "");
+    }
+  }
 }
 
 TEST(ConvertMpi, UsageErrorsAreSaidOnce) {
