@@ -77,6 +77,19 @@ TEST(ReadObj, FacesMayComeBeforeTheirVertices) {
   EXPECT_EQ(m.indices, (std::vector<uint32_t>{0, 1, 2}));
 }
 
+// A lone '\r' is a blank inside a line, as the scanner reads it: what follows
+// it on the line is not a line of its own. Draco's parser would end the line
+// there and read a face the scan never checked (tests/data/hostile/
+// obj-cr-hidden-face.obj: a face past the vertices, a heap corruption inside
+// Draco). A comment and a vertex with a '\r' inside them stay one line each.
+TEST(ReadObj, ALoneCarriageReturnDoesNotEndALine) {
+  TempDir dir;
+  const TriangleMesh m = readOk(dir.write(
+      "cr.obj", "v 0 0 0\nv 1 0 0\rf 1 1 1\nv 0 1 0\nf 1 2 3\n# c\rf 1 2 3\ng x\rf 3 2 1\n"));
+  EXPECT_EQ(m.triangleCount(), 1u);
+  EXPECT_EQ(m.vertexCount(), 3u);
+}
+
 TEST(ReadObj, UppercaseExtension) {
   TempDir dir;
   EXPECT_EQ(readOk(dir.write("T.OBJ", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n")).triangleCount(), 1u);

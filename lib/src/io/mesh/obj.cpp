@@ -16,7 +16,16 @@ namespace lsvdag::detail {
 
 Result<MeshCounts> scanObj(const char* data, size_t size, const std::string& name,
                            std::vector<char>* dracoText) {
-  if (dracoText != nullptr) dracoText->assign(data, data + size);
+  if (dracoText != nullptr) {
+    dracoText->assign(data, data + size);
+    // Lines end at '\n' alone here; Draco's parser also ends a line at '\r',
+    // which would make it read lines this scan never checked ("f 1 1 1\r f 9
+    // 9 9" as a second face, past the vertices: a write out of bounds inside
+    // Draco). In its copy every other blank becomes a space.
+    for (char& c : *dracoText) {
+      if (c != '\n' && isMeshSpace(c)) c = ' ';
+    }
+  }
   // Rewrites for Draco go to the copy; the scan reads the original bytes.
   auto rewrite = [&](size_t at, char c) {
     if (dracoText != nullptr) (*dracoText)[at] = c;
