@@ -1,11 +1,14 @@
 // Draco .drc files through io::readMesh(): round trips with and without
-// quantization, and every truncated prefix of a valid file refused.
+// quantization, every truncated prefix of a valid file refused, and positions
+// of a type that is not a number refused.
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
 #include <string>
 #include <vector>
 
+#include "draco/compression/encode.h"
+#include "draco/mesh/mesh.h"
 #include "io/mesh/mesh_test_support.h"
 #include "lsvdag/io/mesh_io.h"
 #include "lsvdag/mesh.h"
@@ -65,6 +68,45 @@ TEST(ReadDracoErrors, EveryTruncatedFileFails) {
     EXPECT_EQ(r.status().code(), StatusCode::kInvalidInput);
     EXPECT_EQ(printed, "");
   }
+}
+
+// A valid .drc file of one triangle whose positions Draco stores as
+// booleans. Draco reads a stored bool with a plain load, so a byte other
+// than 0 or 1 there (tests/data/hostile/drc-bool-positions.drc, found by
+// fuzzing) is undefined behaviour; such positions are refused.
+std::string boolPositionsDrc() {
+  draco::Mesh mesh;
+  mesh.set_num_points(3);
+  draco::GeometryAttribute ga;
+  ga.Init(draco::GeometryAttribute::POSITION, nullptr, 3, draco::DT_BOOL, false, 3, 0);
+  const int id = mesh.AddAttribute(ga, true, 3);
+  for (uint32_t i = 0; i < 3; ++i) {
+    const bool v[3] = {i == 1, i == 2, false};
+    mesh.attribute(id)->SetAttributeValue(draco::AttributeValueIndex(i), v);
+  }
+  mesh.AddFace({draco::PointIndex(0), draco::PointIndex(1), draco::PointIndex(2)});
+  draco::Encoder encoder;
+  encoder.SetEncodingMethod(draco::MESH_SEQUENTIAL_ENCODING);
+  draco::EncoderBuffer buffer;
+  if (!encoder.EncodeMeshToBuffer(mesh, &buffer).ok()) return "";
+  return std::string(buffer.data(), buffer.size());
+}
+
+TEST(ReadDracoErrors, PositionsThatAreNotNumbers) {
+  TempDir dir;
+  const std::string bytes = boolPositionsDrc();
+  ASSERT_FALSE(bytes.empty());
+  std::string printed;
+  Result<TriangleMesh> r = readQuietly(dir.write("bool.drc", bytes), &printed);
+  ASSERT_FALSE(r.isOk());
+  EXPECT_EQ(r.status().code(), StatusCode::kInvalidInput);
+  EXPECT_THAT(r.status().message(),
+              HasSubstr("bool.drc: the vertex positions are stored as booleans, not numbers"));
+  EXPECT_EQ(printed, "");
+  // The fuzzer's input: a byte 0x38 where a bool is read.
+  r = readQuietly(std::string(LSVDAG_TEST_DATA_DIR) + "/hostile/drc-bool-positions.drc", &printed);
+  ASSERT_FALSE(r.isOk());
+  EXPECT_THAT(r.status().message(), HasSubstr("stored as booleans, not numbers"));
 }
 
 }  // namespace

@@ -20,6 +20,16 @@ Result<TriangleMesh> meshFromDraco(const std::string& name, const draco::Mesh& m
   if (pos == nullptr || pos->num_components() < 3) {
     return invalidInput(name + ": the mesh has no 3D vertex positions");
   }
+  // Draco converts its stored values with a plain load of the stored type: a
+  // file that says its positions are booleans (or of no type) would have any
+  // byte read as a bool, which is undefined. Only numbers are positions.
+  const draco::DataType type = pos->data_type();
+  if (type < draco::DT_INT8 || type > draco::DT_FLOAT64) {
+    return invalidInput(name + ": the vertex positions are stored as " +
+                        (type == draco::DT_BOOL ? std::string("booleans")
+                                                : "Draco data type " + std::to_string(int(type))) +
+                        ", not numbers");
+  }
   TriangleMesh out;
   const size_t values = pos->size();
   out.positions.resize(3 * values);
