@@ -60,6 +60,32 @@ TEST(Hostile, DamagedVdbFilesAreClearErrors) {
   }
 }
 
+// A .drc file whose positions Draco stores as booleans, with a byte that is no
+// bool (found by fuzzing: undefined behaviour inside Draco's conversion).
+TEST(Hostile, DracoPositionsThatAreNotNumbersAreAClearError) {
+  TempDir dir;
+  const std::string out = dir.file("o.lsvdag");
+  AppRun r = runApp(kConvert, {kHostile + "/drc-bool-positions.drc", out, "--levels", "6"},
+                    sanitizerFriendly());
+  EXPECT_EQ(r.exitCode, 1) << r.err;
+  EXPECT_TRUE(has(r.err, "drc-bool-positions.drc: the vertex positions are stored as booleans"))
+      << r.err;
+  EXPECT_TRUE(listDir(dir.path()).empty());
+}
+
+// An OBJ file with a face hidden behind a '\r' in a line the scan reads as a
+// comment (found by fuzzing: Draco read the face, past the one vertex, and
+// corrupted the heap; "free(): invalid pointer", exit 134).
+TEST(Hostile, AnObjFaceBehindACarriageReturnIsNotRead) {
+  TempDir dir;
+  const std::string out = dir.file("o.lsvdag");
+  AppRun r = runApp(kConvert, {kHostile + "/obj-cr-hidden-face.obj", out, "--levels", "6"},
+                    sanitizerFriendly());
+  EXPECT_EQ(r.exitCode, 1) << r.err;
+  EXPECT_TRUE(has(r.err, "obj-cr-hidden-face.obj: the mesh has zero extent")) << r.err;
+  EXPECT_TRUE(listDir(dir.path()).empty());
+}
+
 // Every one of a seeded set of single-byte changes of a valid .vdb file is
 // read or refused with exit 0 or 1, and a refusal names the file.
 TEST(Hostile, EveryChangedByteOfAVdbFileIsReadOrRefused) {

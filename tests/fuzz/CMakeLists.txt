@@ -24,6 +24,8 @@ if(LSVDAG_BUILD_IO)
   # The glTF reader: the checks and sanitized copy of lsvdag_io_parsers, then
   # Draco's scene io on that copy.
   lsvdag_fuzzer(gltf_read SOURCES fuzz_gltf_read.cpp LIBS lsvdag::io)
+  # The OBJ, PLY and .drc readers through Draco's decoders.
+  lsvdag_fuzzer(draco_read SOURCES fuzz_draco_read.cpp LIBS lsvdag::io)
 endif()
 
 # The adapters' parsers of untrusted bytes that run before Draco or OpenVDB
