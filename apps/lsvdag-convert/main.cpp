@@ -56,7 +56,12 @@ static int mainBody(int argc, char** argv) {
   // Every rank finds the same mistakes and says the same notes: rank 0 says
   // them. The others speak only of a failure of their own.
   auto quiet = std::make_unique<Silenced>(place.rank != 0);
-  if (int rc = convert::parseCommandLine(argc, argv, o); rc >= 0) return rc;
+  if (int rc = convert::parseCommandLine(argc, argv, o); rc >= 0) {
+    // Rank 0 says the mistake and gives the job its exit code. Another rank
+    // that failed first would make the launcher end the job, rank 0 with it,
+    // before rank 0 could say why: the others end quietly with success.
+    return place.rank == 0 ? rc : app::kExitOk;
+  }
   std::unique_ptr<convert::Ranks> ranks;
   if (place.launched) {
     std::string error;
