@@ -86,6 +86,21 @@ TEST(Hostile, AnObjFaceBehindACarriageReturnIsNotRead) {
   EXPECT_TRUE(listDir(dir.path()).empty());
 }
 
+// A 48-byte .drc file whose header claims 189 M triangles (found by fuzzing:
+// Draco asked for 2.27 GB, the converter peaked at 4.4 GB over 9.9 s before
+// failing): refused before Draco reads it.
+TEST(Hostile, ADracoHeaderClaimingTooMuchIsRefusedAtOnce) {
+  TempDir dir;
+  const std::string out = dir.file("o.lsvdag");
+  const auto start = std::chrono::steady_clock::now();
+  AppRun r = runApp(kConvert, {kHostile + "/drc-huge-counts.drc", out, "--levels", "6"},
+                    sanitizerFriendly());
+  EXPECT_EQ(r.exitCode, 1) << r.err;
+  EXPECT_TRUE(has(r.err, "drc-huge-counts.drc: the file is damaged: its header claims")) << r.err;
+  EXPECT_LT(secondsSince(start), 5.0);
+  EXPECT_TRUE(listDir(dir.path()).empty());
+}
+
 // Every one of a seeded set of single-byte changes of a valid .vdb file is
 // read or refused with exit 0 or 1, and a refusal names the file.
 TEST(Hostile, EveryChangedByteOfAVdbFileIsReadOrRefused) {

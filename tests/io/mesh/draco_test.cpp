@@ -109,5 +109,36 @@ TEST(ReadDracoErrors, PositionsThatAreNotNumbers) {
   EXPECT_THAT(r.status().message(), HasSubstr("stored as booleans, not numbers"));
 }
 
+// Draco allocates for the counts in a .drc header before it reads the data.
+// A header claiming more triangles than the file could hold is refused
+// before Draco sees it: the fuzzer's 48 bytes (tests/data/hostile/
+// drc-huge-counts.drc, edgebreaker) asked for 2.27 GB and a peak of 4.4 GB;
+// a sequential header is read the same way.
+TEST(ReadDracoErrors, CountsTheFileCannotHoldAreRefused) {
+  std::string printed;
+  Result<TriangleMesh> r =
+      readQuietly(std::string(LSVDAG_TEST_DATA_DIR) + "/hostile/drc-huge-counts.drc", &printed);
+  ASSERT_FALSE(r.isOk());
+  EXPECT_EQ(r.status().code(), StatusCode::kInvalidInput);
+  EXPECT_THAT(r.status().message(),
+              HasSubstr("the file is damaged: its header claims 189437226 triangles and 125 "
+                        "vertices in 48 bytes (at most 4194304 triangles"));
+  TempDir dir;
+  // Sequential, bitstream 2.2: varint faces (100,000,000), varint points (3).
+  const std::string sequential = std::string("DRACO\x02\x02\x01\x00\x00\x00", 11) +
+                                 "\x80\xc2\xd7\x2f" + "\x03" + std::string(16, '\0');
+  r = readQuietly(dir.write("seq.drc", sequential), &printed);
+  ASSERT_FALSE(r.isOk());
+  EXPECT_THAT(r.status().message(), HasSubstr("claims 100000000 triangles and 3 vertices"));
+  // At the bound's floor a small file may claim 2^22 triangles: Draco then
+  // finds the data missing.
+  const std::string floor = std::string("DRACO\x02\x02\x01\x00\x00\x00", 11) + "\x80\x80\x80\x02" +
+                            "\x03" + std::string(16, '\0');
+  r = readQuietly(dir.write("floor.drc", floor), &printed);
+  ASSERT_FALSE(r.isOk());
+  EXPECT_THAT(r.status().message(), ::testing::Not(HasSubstr("claims")));
+  EXPECT_EQ(printed, "");
+}
+
 }  // namespace
 }  // namespace lsvdag

@@ -1,6 +1,8 @@
 // Draco glue: OBJ and PLY files, once scanned, and Draco's own .drc files
 // decoded by Draco's decoders into a TriangleMesh (mesh_formats.h).
 #include <algorithm>
+#include <cstdint>
+#include <cstring>
 #include <memory>
 #include <string>
 #include <utility>
@@ -102,7 +104,81 @@ Result<TriangleMesh> decodePly(const char* data, size_t size, const std::string&
   return checked(name, mesh, MeshCounts{0, counts.triangles});
 }
 
+namespace {
+
+// A reader of the start of a .drc file: Draco's header and the counts at the
+// start of its connectivity (Draco bitstream 2.x).
+struct DrcReader {
+  const uint8_t* p;
+  size_t n, at = 0;
+  bool byte(uint32_t& v) {
+    if (at >= n) return false;
+    v = p[at++];
+    return true;
+  }
+  bool u32(uint32_t& v) {
+    if (at + 4 > n) return false;
+    v = uint32_t(p[at]) | uint32_t(p[at + 1]) << 8 | uint32_t(p[at + 2]) << 16 |
+        uint32_t(p[at + 3]) << 24;
+    at += 4;
+    return true;
+  }
+  bool varint(uint64_t& v) {  // LEB128, as Draco's DecodeVarint
+    v = 0;
+    for (int shift = 0; shift < 64; shift += 7) {
+      uint32_t b;
+      if (!byte(b)) return false;
+      v |= uint64_t(b & 0x7f) << shift;
+      if ((b & 0x80) == 0) return true;
+    }
+    return false;
+  }
+  bool count(bool isVarint, uint64_t& v) {
+    if (isVarint) return varint(v);
+    uint32_t w;
+    if (!u32(w)) return false;
+    v = w;
+    return true;
+  }
+};
+
+}  // namespace
+
+Status checkDrcCounts(const char* data, size_t size, const std::string& name) {
+  DrcReader r{reinterpret_cast<const uint8_t*>(data), size};
+  if (size < 11 || std::memcmp(data, "DRACO", 5) != 0) return Status::ok();  // Draco says why
+  r.at = 5;
+  uint32_t major = 0, minor = 0, type = 0, method = 0, flagsLo = 0, flagsHi = 0;
+  r.byte(major), r.byte(minor), r.byte(type), r.byte(method), r.byte(flagsLo), r.byte(flagsHi);
+  const uint32_t version = major * 10 + minor;
+  // Counts are read for meshes of bitstream 2.0 to 2.2 without metadata (whose
+  // length is known only by decoding it); Draco reads the others unchecked.
+  if (type != 1 || version < 20 || version > 22 || (flagsHi & 0x80) != 0) return Status::ok();
+  uint64_t faces = 0, vertices = 0;
+  bool read = false;
+  if (method == 0) {  // sequential: faces, points
+    read = r.count(version >= 22, faces) && r.count(version >= 22, vertices);
+  } else if (method == 1) {  // edgebreaker: traversal type, [new vertices], vertices, faces
+    uint32_t traversal = 0;
+    uint64_t newVertices = 0;
+    read = r.byte(traversal) && (version >= 22 || r.varint(newVertices)) && r.varint(vertices) &&
+           r.varint(faces);
+  }
+  if (!read) return Status::ok();
+  const uint64_t maxFaces = std::max<uint64_t>(kMaxDrcFacesFloor, kMaxDrcFacesPerByte * size);
+  if (faces > maxFaces || vertices > 3 * maxFaces) {
+    return invalidInput(name + ": the file is damaged: its header claims " + std::to_string(faces) +
+                        " triangles and " + std::to_string(vertices) + " vertices in " +
+                        std::to_string(size) + " bytes (at most " + std::to_string(maxFaces) +
+                        " triangles are read from a file this size)");
+  }
+  return Status::ok();
+}
+
 Result<TriangleMesh> decodeDrc(const char* data, size_t size, const std::string& name) {
+  // Draco allocates for the counts in the header before it reads the data:
+  // 49 bytes can ask for gigabytes.
+  LSVDAG_RETURN_IF_ERROR(checkDrcCounts(data, size, name));
   draco::DecoderBuffer buffer;
   buffer.Init(data, size);
   draco::Decoder decoder;

@@ -89,6 +89,16 @@ Result<TriangleMesh> decodeObj(const char* data, size_t size, const std::string&
 Result<TriangleMesh> decodePly(const char* data, size_t size, const std::string& name);
 Result<TriangleMesh> decodeDrc(const char* data, size_t size, const std::string& name);
 
+/// Draco allocates for the triangle and vertex counts of a .drc header before
+/// it reads the data. A file claiming more than kMaxDrcFacesPerByte triangles
+/// per byte of file (and more than kMaxDrcFacesFloor), or more than three
+/// vertices per such triangle, is refused as damaged. Draco's densest
+/// encodings of regular grids take about 7 triangles per byte. Bitstreams 2.0
+/// to 2.2 without metadata are checked; others go to Draco unchecked.
+constexpr uint64_t kMaxDrcFacesPerByte = 256;
+constexpr uint64_t kMaxDrcFacesFloor = uint64_t(1) << 22;
+Status checkDrcCounts(const char* data, size_t size, const std::string& name);
+
 /// The positions and triangles of a decoded Draco mesh, every face's points
 /// checked (draco.cpp; also used by the glTF reader, gltf.h).
 Result<TriangleMesh> meshFromDraco(const std::string& name, const draco::Mesh& mesh);
