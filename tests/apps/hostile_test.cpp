@@ -101,6 +101,18 @@ TEST(Hostile, ADracoHeaderClaimingTooMuchIsRefusedAtOnce) {
   EXPECT_TRUE(listDir(dir.path()).empty());
 }
 
+// A PLY header with two format lines (found by fuzzing: Draco read ASCII data
+// as binary past its buffer, SIGBUS).
+TEST(Hostile, APlyHeaderWithTwoFormatsIsAClearError) {
+  TempDir dir;
+  const std::string out = dir.file("o.lsvdag");
+  AppRun r = runApp(kConvert, {kHostile + "/ply-two-formats.ply", out, "--levels", "6"},
+                    sanitizerFriendly());
+  EXPECT_EQ(r.exitCode, 1) << r.err;
+  EXPECT_TRUE(has(r.err, "ply-two-formats.ply:5: a second format line")) << r.err;
+  EXPECT_TRUE(listDir(dir.path()).empty());
+}
+
 // Every one of a seeded set of single-byte changes of a valid .vdb file is
 // read or refused with exit 0 or 1, and a refusal names the file.
 TEST(Hostile, EveryChangedByteOfAVdbFileIsReadOrRefused) {

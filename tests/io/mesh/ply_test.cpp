@@ -110,6 +110,21 @@ TEST(ReadPlyErrors, BadFiles) {
   std::string noEnd = asciiPly(kPly);
   noEnd.replace(noEnd.find("end_header"), 10, "end_headr");
   expectError(dir.write("noend.ply", noEnd), StatusCode::kInvalidInput, {"end_headr"});
+
+  // A header says its format and each element once: Draco would take another
+  // of two format lines than the scan and read ASCII data as binary
+  // (tests/data/hostile/ply-two-formats.ply, found by fuzzing: SIGBUS).
+  std::string twoFormats = asciiPly(kPly);
+  twoFormats.insert(twoFormats.find("element"), "format binary_little_endian 1.0\n");
+  expectError(dir.write("twoformats.ply", twoFormats), StatusCode::kInvalidInput,
+              {"twoformats.ply:4: a second format line"});
+  std::string twoVertexElements = asciiPly(kPly);
+  twoVertexElements.insert(twoVertexElements.find("element face"),
+                           "element vertex 0\nproperty float x\n");
+  expectError(dir.write("twovertex.ply", twoVertexElements), StatusCode::kInvalidInput,
+              {"a second element \"vertex\""});
+  expectError(std::string(LSVDAG_TEST_DATA_DIR) + "/hostile/ply-two-formats.ply",
+              StatusCode::kInvalidInput, {"ply-two-formats.ply:5: a second format line"});
 }
 
 TEST(ReadPlyErrors, EveryTruncatedBinaryFileFails) {

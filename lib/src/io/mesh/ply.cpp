@@ -211,6 +211,9 @@ Result<MeshCounts> scanPly(const char* data, size_t size, const std::string& nam
     if (tok.empty() || tok[0] == "comment" || tok[0] == "obj_info") continue;
     if (tok[0] == "format") {
       if (tok.size() < 2) return invalidInput(where + "incomplete format line");
+      // Draco takes another of two format lines than this scan would: it read
+      // ASCII data as binary past its buffer (SIGBUS, found by fuzzing).
+      if (sawFormat) return invalidInput(where + "a second format line");
       if (tok[1] == "ascii") {
         ascii = true;
       } else if (tok[1] == "binary_little_endian") {
@@ -229,6 +232,11 @@ Result<MeshCounts> scanPly(const char* data, size_t size, const std::string& nam
       const auto r = std::from_chars(tok[2].data(), tok[2].data() + tok[2].size(), e.count);
       if (r.ptr != tok[2].data() + tok[2].size() || r.ec != std::errc()) {
         return invalidInput(where + "cannot parse element count " + detail::quoted(tok[2]));
+      }
+      for (const PlyElement& seen : elements) {
+        if (seen.name == e.name) {
+          return invalidInput(where + "a second element " + detail::quoted(e.name));
+        }
       }
       elements.push_back(std::move(e));
     } else if (tok[0] == "property") {
