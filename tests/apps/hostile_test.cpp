@@ -60,57 +60,32 @@ TEST(Hostile, DamagedVdbFilesAreClearErrors) {
   }
 }
 
-// A .drc file whose positions Draco stores as booleans, with a byte that is no
-// bool (found by fuzzing: undefined behaviour inside Draco's conversion).
-TEST(Hostile, DracoPositionsThatAreNotNumbersAreAClearError) {
-  TempDir dir;
-  const std::string out = dir.file("o.lsvdag");
-  AppRun r = runApp(kConvert, {kHostile + "/drc-bool-positions.drc", out, "--levels", "6"},
-                    sanitizerFriendly());
-  EXPECT_EQ(r.exitCode, 1) << r.err;
-  EXPECT_TRUE(has(r.err, "drc-bool-positions.drc: the vertex positions are stored as booleans"))
-      << r.err;
-  EXPECT_TRUE(listDir(dir.path()).empty());
-}
-
-// An OBJ file with a face hidden behind a '\r' in a line the scan reads as a
-// comment (found by fuzzing: Draco read the face, past the one vertex, and
-// corrupted the heap; "free(): invalid pointer", exit 134).
-TEST(Hostile, AnObjFaceBehindACarriageReturnIsNotRead) {
-  TempDir dir;
-  const std::string out = dir.file("o.lsvdag");
-  AppRun r = runApp(kConvert, {kHostile + "/obj-cr-hidden-face.obj", out, "--levels", "6"},
-                    sanitizerFriendly());
-  EXPECT_EQ(r.exitCode, 1) << r.err;
-  EXPECT_TRUE(has(r.err, "obj-cr-hidden-face.obj: the mesh has zero extent")) << r.err;
-  EXPECT_TRUE(listDir(dir.path()).empty());
-}
-
-// A 48-byte .drc file whose header claims 189 M triangles (found by fuzzing:
-// Draco asked for 2.27 GB, the converter peaked at 4.4 GB over 9.9 s before
-// failing): refused before Draco reads it.
-TEST(Hostile, ADracoHeaderClaimingTooMuchIsRefusedAtOnce) {
-  TempDir dir;
-  const std::string out = dir.file("o.lsvdag");
-  const auto start = std::chrono::steady_clock::now();
-  AppRun r = runApp(kConvert, {kHostile + "/drc-huge-counts.drc", out, "--levels", "6"},
-                    sanitizerFriendly());
-  EXPECT_EQ(r.exitCode, 1) << r.err;
-  EXPECT_TRUE(has(r.err, "drc-huge-counts.drc: the file is damaged: its header claims")) << r.err;
-  EXPECT_LT(secondsSince(start), 5.0);
-  EXPECT_TRUE(listDir(dir.path()).empty());
-}
-
-// A PLY header with two format lines (found by fuzzing: Draco read ASCII data
-// as binary past its buffer, SIGBUS).
-TEST(Hostile, APlyHeaderWithTwoFormatsIsAClearError) {
-  TempDir dir;
-  const std::string out = dir.file("o.lsvdag");
-  AppRun r = runApp(kConvert, {kHostile + "/ply-two-formats.ply", out, "--levels", "6"},
-                    sanitizerFriendly());
-  EXPECT_EQ(r.exitCode, 1) << r.err;
-  EXPECT_TRUE(has(r.err, "ply-two-formats.ply:5: a second format line")) << r.err;
-  EXPECT_TRUE(listDir(dir.path()).empty());
+// Mesh files found by fuzzing the readers through Draco (tests/data/hostile/
+// README.md says what each did): each is a clear error at once, no output.
+TEST(Hostile, DamagedMeshFilesAreClearErrors) {
+  struct Case {
+    const char* file;
+    const char* message;
+  } cases[] = {// Positions stored as booleans, a byte no bool: undefined behaviour in Draco.
+               {"drc-bool-positions.drc", ": the vertex positions are stored as booleans"},
+               // A face behind a '\r' in a comment: Draco read it and corrupted the heap.
+               {"obj-cr-hidden-face.obj", ": the mesh has zero extent"},
+               // A header claiming 189 M triangles in 48 bytes: Draco asked for 2.27 GB.
+               {"drc-huge-counts.drc", ": the file is damaged: its header claims"},
+               // Two format lines: Draco read ASCII data as binary past its buffer.
+               {"ply-two-formats.ply", ":5: a second format line"}};
+  for (const Case& c : cases) {
+    SCOPED_TRACE(c.file);
+    TempDir dir;
+    const std::string out = dir.file("o.lsvdag");
+    const auto start = std::chrono::steady_clock::now();
+    AppRun r =
+        runApp(kConvert, {kHostile + "/" + c.file, out, "--levels", "6"}, sanitizerFriendly());
+    EXPECT_EQ(r.exitCode, 1) << r.err;
+    EXPECT_TRUE(has(r.err, std::string(c.file) + c.message)) << r.err;
+    EXPECT_LT(secondsSince(start), 5.0);
+    EXPECT_TRUE(listDir(dir.path()).empty());
+  }
 }
 
 // Every one of a seeded set of single-byte changes of a valid .vdb file is
