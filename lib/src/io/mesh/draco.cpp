@@ -107,20 +107,13 @@ Result<TriangleMesh> decodePly(const char* data, size_t size, const std::string&
 namespace {
 
 // A reader of the start of a .drc file: Draco's header and the counts at the
-// start of its connectivity (Draco bitstream 2.x).
+// start of its connectivity (Draco bitstream 2.2).
 struct DrcReader {
   const uint8_t* p;
   size_t n, at = 0;
   bool byte(uint32_t& v) {
     if (at >= n) return false;
     v = p[at++];
-    return true;
-  }
-  bool u32(uint32_t& v) {
-    if (at + 4 > n) return false;
-    v = uint32_t(p[at]) | uint32_t(p[at + 1]) << 8 | uint32_t(p[at + 2]) << 16 |
-        uint32_t(p[at + 3]) << 24;
-    at += 4;
     return true;
   }
   bool varint(uint64_t& v) {  // LEB128, as Draco's DecodeVarint
@@ -133,13 +126,6 @@ struct DrcReader {
     }
     return false;
   }
-  bool count(bool isVarint, uint64_t& v) {
-    if (isVarint) return varint(v);
-    uint32_t w;
-    if (!u32(w)) return false;
-    v = w;
-    return true;
-  }
 };
 
 }  // namespace
@@ -151,18 +137,17 @@ Status checkDrcCounts(const char* data, size_t size, const std::string& name) {
   uint32_t major = 0, minor = 0, type = 0, method = 0, flagsLo = 0, flagsHi = 0;
   r.byte(major), r.byte(minor), r.byte(type), r.byte(method), r.byte(flagsLo), r.byte(flagsHi);
   const uint32_t version = major * 10 + minor;
-  // Counts are read for meshes of bitstream 2.0 to 2.2 without metadata (whose
-  // length is known only by decoding it); Draco reads the others unchecked.
-  if (type != 1 || version < 20 || version > 22 || (flagsHi & 0x80) != 0) return Status::ok();
+  // Counts are read for meshes of bitstream 2.2 (what current encoders write)
+  // without metadata (whose length is known only by decoding it); Draco reads
+  // the others unchecked.
+  if (type != 1 || version != 22 || (flagsHi & 0x80) != 0) return Status::ok();
   uint64_t faces = 0, vertices = 0;
   bool read = false;
   if (method == 0) {  // sequential: faces, points
-    read = r.count(version >= 22, faces) && r.count(version >= 22, vertices);
-  } else if (method == 1) {  // edgebreaker: traversal type, [new vertices], vertices, faces
+    read = r.varint(faces) && r.varint(vertices);
+  } else if (method == 1) {  // edgebreaker: traversal type, vertices, faces
     uint32_t traversal = 0;
-    uint64_t newVertices = 0;
-    read = r.byte(traversal) && (version >= 22 || r.varint(newVertices)) && r.varint(vertices) &&
-           r.varint(faces);
+    read = r.byte(traversal) && r.varint(vertices) && r.varint(faces);
   }
   if (!read) return Status::ok();
   const uint64_t maxFaces = std::max<uint64_t>(kMaxDrcFacesFloor, kMaxDrcFacesPerByte * size);
@@ -177,7 +162,7 @@ Status checkDrcCounts(const char* data, size_t size, const std::string& name) {
 
 Result<TriangleMesh> decodeDrc(const char* data, size_t size, const std::string& name) {
   // Draco allocates for the counts in the header before it reads the data:
-  // 49 bytes can ask for gigabytes.
+  // 48 bytes can ask for gigabytes.
   LSVDAG_RETURN_IF_ERROR(checkDrcCounts(data, size, name));
   draco::DecoderBuffer buffer;
   buffer.Init(data, size);
