@@ -72,6 +72,8 @@ TEST(Hostile, DamagedMeshFilesAreClearErrors) {
                {"obj-cr-hidden-face.obj", ": the mesh has zero extent"},
                // A header claiming 189 M triangles in 48 bytes: Draco asked for 2.27 GB.
                {"drc-huge-counts.drc", ": the file is damaged: its header claims"},
+               // The same in bitstream 1.255, whose counts are 32-bit words: 5.05 GB.
+               {"drc-old-bitstream-counts.drc", ": the file is damaged: its header claims"},
                // Two format lines: Draco read ASCII data as binary past its buffer.
                {"ply-two-formats.ply", ":5: a second format line"}};
   for (const Case& c : cases) {

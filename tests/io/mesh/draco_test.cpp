@@ -130,6 +130,12 @@ TEST(ReadDracoErrors, CountsTheFileCannotHoldAreRefused) {
   r = readQuietly(dir.write("seq.drc", sequential), &printed);
   ASSERT_FALSE(r.isOk());
   EXPECT_THAT(r.status().message(), HasSubstr("claims 100000000 triangles and 3 vertices"));
+  // Bitstream 1.255, counts in 32-bit words (the fuzzer's 109 bytes,
+  // tests/data/hostile/drc-old-bitstream-counts.drc: Draco reserved 5.05 GB).
+  r = readQuietly(std::string(LSVDAG_TEST_DATA_DIR) + "/hostile/drc-old-bitstream-counts.drc",
+                  &printed);
+  ASSERT_FALSE(r.isOk());
+  EXPECT_THAT(r.status().message(), HasSubstr("claims 1263225675 triangles"));
   // At the bound's floor a small file may claim 2^22 triangles: Draco then
   // finds the data missing.
   const std::string floor = std::string("DRACO\x02\x02\x01\x00\x00\x00", 11) + "\x80\x80\x80\x02" +

@@ -107,7 +107,7 @@ Result<TriangleMesh> decodePly(const char* data, size_t size, const std::string&
 namespace {
 
 // A reader of the start of a .drc file: Draco's header and the counts at the
-// start of its connectivity (Draco bitstream 2.2).
+// start of its connectivity.
 struct DrcReader {
   const uint8_t* p;
   size_t n, at = 0;
@@ -126,6 +126,17 @@ struct DrcReader {
     }
     return false;
   }
+  bool u32(uint64_t& v) {  // little-endian, as Draco's Decode(uint32_t*)
+    if (n - at < 4) return false;
+    v = uint64_t(p[at]) | uint64_t(p[at + 1]) << 8 | uint64_t(p[at + 2]) << 16 |
+        uint64_t(p[at + 3]) << 24;
+    at += 4;
+    return true;
+  }
+  // A count: a varint from `varintFrom` (major * 10 + minor) on, else 32 bits.
+  bool count(uint32_t version, uint32_t varintFrom, uint64_t& v) {
+    return version >= varintFrom ? varint(v) : u32(v);
+  }
 };
 
 }  // namespace
@@ -136,18 +147,21 @@ Status checkDrcCounts(const char* data, size_t size, const std::string& name) {
   r.at = 5;
   uint32_t major = 0, minor = 0, type = 0, method = 0, flagsLo = 0, flagsHi = 0;
   r.byte(major), r.byte(minor), r.byte(type), r.byte(method), r.byte(flagsLo), r.byte(flagsHi);
-  const uint32_t version = major * 10 + minor;
-  // Counts are read for meshes of bitstream 2.2 (what current encoders write)
-  // without metadata (whose length is known only by decoding it); Draco reads
-  // the others unchecked.
-  if (type != 1 || version != 22 || (flagsHi & 0x80) != 0) return Status::ok();
+  const uint32_t version = major * 10 + std::min<uint32_t>(minor, 9);
+  // Counts are read for meshes of every bitstream Draco decodes (1.x to 2.2)
+  // without metadata (whose length is known only by decoding it). Below 2.2
+  // the edgebreaker writes a count of new vertices first; below 2.0 (2.2 for
+  // sequential connectivity) the counts are 32-bit words, not varints.
+  if (type != 1 || major < 1 || version > 22 || (flagsHi & 0x80) != 0) return Status::ok();
   uint64_t faces = 0, vertices = 0;
   bool read = false;
   if (method == 0) {  // sequential: faces, points
-    read = r.varint(faces) && r.varint(vertices);
-  } else if (method == 1) {  // edgebreaker: traversal type, vertices, faces
+    read = r.count(version, 22, faces) && r.count(version, 22, vertices);
+  } else if (method == 1) {  // edgebreaker: traversal type, [new vertices], vertices, faces
     uint32_t traversal = 0;
-    read = r.byte(traversal) && r.varint(vertices) && r.varint(faces);
+    uint64_t newVertices = 0;
+    read = r.byte(traversal) && (version >= 22 || r.count(version, 20, newVertices)) &&
+           r.count(version, 20, vertices) && r.count(version, 20, faces);
   }
   if (!read) return Status::ok();
   const uint64_t maxFaces = std::max<uint64_t>(kMaxDrcFacesFloor, kMaxDrcFacesPerByte * size);

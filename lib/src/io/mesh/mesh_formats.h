@@ -93,9 +93,9 @@ Result<TriangleMesh> decodeDrc(const char* data, size_t size, const std::string&
 /// it reads the data. A file claiming more than kMaxDrcFacesPerByte triangles
 /// per byte of file (and more than kMaxDrcFacesFloor), or more than three
 /// vertices per such triangle, is refused as damaged. Draco's densest
-/// encodings of regular grids take about 7 triangles per byte. Bitstream 2.2
-/// (what current encoders write) without metadata is checked; other files go
-/// to Draco unchecked.
+/// encodings of regular grids take about 7 triangles per byte. Every
+/// bitstream Draco decodes (1.x to 2.2) is checked, unless the file has
+/// metadata, whose length is known only by decoding it.
 constexpr uint64_t kMaxDrcFacesPerByte = 256;
 constexpr uint64_t kMaxDrcFacesFloor = uint64_t(1) << 22;
 Status checkDrcCounts(const char* data, size_t size, const std::string& name);
