@@ -74,6 +74,8 @@ TEST(Hostile, DamagedMeshFilesAreClearErrors) {
                {"drc-huge-counts.drc", ": the file is damaged: its header claims"},
                // The same in bitstream 1.255, whose counts are 32-bit words: 5.05 GB.
                {"drc-old-bitstream-counts.drc", ": the file is damaged: its header claims"},
+               // The metadata flag set in bitstream 1.1 (which reads none): 5.5 GB.
+               {"drc-metadata-flag-counts.drc", ": the file is damaged: its header claims"},
                // Two format lines: Draco read ASCII data as binary past its buffer.
                {"ply-two-formats.ply", ":5: a second format line"}};
   for (const Case& c : cases) {

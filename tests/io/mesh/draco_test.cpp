@@ -136,6 +136,20 @@ TEST(ReadDracoErrors, CountsTheFileCannotHoldAreRefused) {
                   &printed);
   ASSERT_FALSE(r.isOk());
   EXPECT_THAT(r.status().message(), HasSubstr("claims 1263225675 triangles"));
+  // The metadata flag set (bitstream 1.1, which has none to read: the
+  // fuzzer's bytes, Draco reserved 5.5 GB), and in 2.2 with empty metadata
+  // before the counts.
+  r = readQuietly(std::string(LSVDAG_TEST_DATA_DIR) + "/hostile/drc-metadata-flag-counts.drc",
+                  &printed);
+  ASSERT_FALSE(r.isOk());
+  EXPECT_THAT(r.status().message(), HasSubstr("claims 1381126738 triangles"));
+  const std::string withMetadata = std::string("DRACO\x02\x02\x01\x00\x00\x80", 11) +
+                                   std::string("\x01\x05\x01\x01k\x01v\x00", 8) +
+                                   std::string("\x00\x00", 2) + "\x80\xc2\xd7\x2f" + "\x03" +
+                                   std::string(16, '\0');
+  r = readQuietly(dir.write("meta.drc", withMetadata), &printed);
+  ASSERT_FALSE(r.isOk());
+  EXPECT_THAT(r.status().message(), HasSubstr("claims 100000000 triangles and 3 vertices"));
   // At the bound's floor a small file may claim 2^22 triangles: Draco then
   // finds the data missing.
   const std::string floor = std::string("DRACO\x02\x02\x01\x00\x00\x00", 11) + "\x80\x80\x80\x02" +

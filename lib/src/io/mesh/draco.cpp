@@ -133,6 +133,39 @@ struct DrcReader {
     at += 4;
     return true;
   }
+  // Skips Draco's metadata: a varint count of attribute metadata (each an id
+  // and a metadata), then the geometry's metadata. A metadata is a varint
+  // count of entries (a byte-long key, a byte-long value), then a varint count
+  // of sub-metadata (a byte-long key, then a metadata). Every step reads bytes,
+  // so the walk ends within the file; nesting stops at 64 levels.
+  bool skipMetadata() {
+    uint64_t attributes = 0;
+    if (!varint(attributes)) return false;
+    for (uint64_t a = 0; a < attributes; ++a) {
+      uint64_t id;
+      if (!varint(id) || !metadata(0)) return false;
+    }
+    return metadata(0);
+  }
+  bool metadata(int depth) {
+    if (depth > 64) return false;
+    uint64_t entries = 0, subs = 0;
+    if (!varint(entries)) return false;
+    for (uint64_t e = 0; e < entries; ++e) {
+      if (!skipBytes() || !skipBytes()) return false;
+    }
+    if (!varint(subs)) return false;
+    for (uint64_t s = 0; s < subs; ++s) {
+      if (!skipBytes() || !metadata(depth + 1)) return false;
+    }
+    return true;
+  }
+  bool skipBytes() {  // a byte-long length, then that many bytes
+    uint32_t len;
+    if (!byte(len) || n - at < len) return false;
+    at += len;
+    return true;
+  }
   // A count: a varint from `varintFrom` (major * 10 + minor) on, else 32 bits.
   bool count(uint32_t version, uint32_t varintFrom, uint64_t& v) {
     return version >= varintFrom ? varint(v) : u32(v);
@@ -148,11 +181,12 @@ Status checkDrcCounts(const char* data, size_t size, const std::string& name) {
   uint32_t major = 0, minor = 0, type = 0, method = 0, flagsLo = 0, flagsHi = 0;
   r.byte(major), r.byte(minor), r.byte(type), r.byte(method), r.byte(flagsLo), r.byte(flagsHi);
   const uint32_t version = major * 10 + std::min<uint32_t>(minor, 9);
-  // Counts are read for meshes of every bitstream Draco decodes (1.x to 2.2)
-  // without metadata (whose length is known only by decoding it). Below 2.2
-  // the edgebreaker writes a count of new vertices first; below 2.0 (2.2 for
-  // sequential connectivity) the counts are 32-bit words, not varints.
-  if (type != 1 || major < 1 || version > 22 || (flagsHi & 0x80) != 0) return Status::ok();
+  // Counts are read for meshes of every bitstream Draco decodes (1.x to 2.2),
+  // after the metadata when the flag says there is some (read from 1.3 on).
+  // Below 2.2 the edgebreaker writes a count of new vertices first; below 2.0
+  // (2.2 for sequential connectivity) the counts are 32-bit words.
+  if (type != 1 || major < 1 || version > 22) return Status::ok();
+  if ((flagsHi & 0x80) != 0 && version >= 13 && !r.skipMetadata()) return Status::ok();
   uint64_t faces = 0, vertices = 0;
   bool read = false;
   if (method == 0) {  // sequential: faces, points

@@ -94,8 +94,7 @@ Result<TriangleMesh> decodeDrc(const char* data, size_t size, const std::string&
 /// per byte of file (and more than kMaxDrcFacesFloor), or more than three
 /// vertices per such triangle, is refused as damaged. Draco's densest
 /// encodings of regular grids take about 7 triangles per byte. Every
-/// bitstream Draco decodes (1.x to 2.2) is checked, unless the file has
-/// metadata, whose length is known only by decoding it.
+/// bitstream Draco decodes (1.x to 2.2) is checked, metadata skipped.
 constexpr uint64_t kMaxDrcFacesPerByte = 256;
 constexpr uint64_t kMaxDrcFacesFloor = uint64_t(1) << 22;
 Status checkDrcCounts(const char* data, size_t size, const std::string& name);
