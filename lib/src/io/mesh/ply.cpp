@@ -266,8 +266,8 @@ Result<MeshCounts> scanPly(const char* data, size_t size, const std::string& nam
   const PlyElement* vertexElement = nullptr;
   const PlyElement* faceElement = nullptr;
   for (const PlyElement& e : elements) {
-    if (e.name == "vertex" && !vertexElement) vertexElement = &e;
-    if (e.name == "face" && !faceElement) faceElement = &e;
+    if (e.name == "vertex") vertexElement = &e;  // each name once (the header)
+    if (e.name == "face") faceElement = &e;
   }
   if (!vertexElement) return invalidInput(name + ": no vertex element");
   if (!faceElement) return invalidInput(name + ": no face element");
