@@ -39,6 +39,22 @@ double secondsSince(std::chrono::steady_clock::time_point t) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count();
 }
 
+// lsvdag-convert on tests/data/hostile/FILE with `options`: exit 1 within
+// `seconds`, a message naming the file followed by `message`, and no output.
+void expectRefused(const std::string& file, const std::vector<std::string>& options,
+                   const std::string& message, double seconds) {
+  SCOPED_TRACE(file);
+  TempDir dir;
+  std::vector<std::string> args = {kHostile + "/" + file, dir.file("o.lsvdag")};
+  args.insert(args.end(), options.begin(), options.end());
+  const auto start = std::chrono::steady_clock::now();
+  AppRun r = runApp(kConvert, args, sanitizerFriendly());
+  EXPECT_EQ(r.exitCode, 1) << r.err;
+  EXPECT_TRUE(has(r.err, file + message)) << r.err;
+  EXPECT_LT(secondsSince(start), seconds);
+  EXPECT_TRUE(listDir(dir.path()).empty());
+}
+
 TEST(Hostile, DamagedVdbFilesAreClearErrors) {
   struct Case {
     const char* file;
@@ -48,15 +64,7 @@ TEST(Hostile, DamagedVdbFilesAreClearErrors) {
                {"sphere-segv.vdb", "ls"},
                {"blosc-huge-alloc.vdb", "voxels"}};
   for (const Case& c : cases) {
-    SCOPED_TRACE(c.file);
-    TempDir dir;
-    const std::string out = dir.file("o.lsvdag");
-    const auto start = std::chrono::steady_clock::now();
-    AppRun r = runApp(kConvert, {kHostile + "/" + c.file, out, "-q"}, sanitizerFriendly());
-    EXPECT_EQ(r.exitCode, 1) << r.err;
-    EXPECT_TRUE(has(r.err, std::string(c.file) + ": grid \"" + c.grid + "\": ")) << r.err;
-    EXPECT_LT(secondsSince(start), 30.0);
-    EXPECT_TRUE(listDir(dir.path()).empty());
+    expectRefused(c.file, {"-q"}, std::string(": grid \"") + c.grid + "\": ", 30.0);
   }
 }
 
@@ -78,18 +86,7 @@ TEST(Hostile, DamagedMeshFilesAreClearErrors) {
                {"drc-metadata-flag-counts.drc", ": the file is damaged: its header claims"},
                // Two format lines: Draco read ASCII data as binary past its buffer.
                {"ply-two-formats.ply", ":5: a second format line"}};
-  for (const Case& c : cases) {
-    SCOPED_TRACE(c.file);
-    TempDir dir;
-    const std::string out = dir.file("o.lsvdag");
-    const auto start = std::chrono::steady_clock::now();
-    AppRun r =
-        runApp(kConvert, {kHostile + "/" + c.file, out, "--levels", "6"}, sanitizerFriendly());
-    EXPECT_EQ(r.exitCode, 1) << r.err;
-    EXPECT_TRUE(has(r.err, std::string(c.file) + c.message)) << r.err;
-    EXPECT_LT(secondsSince(start), 5.0);
-    EXPECT_TRUE(listDir(dir.path()).empty());
-  }
+  for (const Case& c : cases) expectRefused(c.file, {"--levels", "6"}, c.message, 5.0);
 }
 
 // Every one of a seeded set of single-byte changes of a valid .vdb file is
